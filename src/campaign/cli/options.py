@@ -1,0 +1,55 @@
+"""Option types shared by several subcommands (values checked here, named in the error)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+__all__ = ["positive_float", "nonnegative_float", "float_range", "format_ratio"]
+
+
+def positive_float(text: str) -> float:
+    """A finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def nonnegative_float(text: str) -> float:
+    """A finite float >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+def format_ratio(value: float) -> float:
+    """Round a grid value to 10 significant digits, so 0.1 + 0.2 prints as 0.3."""
+    return float(f"{value:.10g}")
+
+
+def float_range(text: str) -> list[float]:
+    """``start:stop:step`` (stop included when it lies on the grid) or a comma-separated list; all > 0."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(p) for p in text.split(":"))
+            if not step > 0 or stop < start:
+                raise argparse.ArgumentTypeError(f"{text!r}: need start <= stop and step > 0")
+            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            values = [format_ratio(start + i * step) for i in range(n)]
+        else:
+            values = [format_ratio(float(p)) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not start:stop:step or a list of numbers") from None
+    if not values or not all(math.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every value must be a finite number > 0")
+    return list(np.unique(values))

@@ -1,0 +1,38 @@
+"""Named exceptions of the package, in one place.
+
+Every error a user can trigger with bad input names the field (or option), the value given and
+what is allowed, so a one-line message is enough to fix the call.
+"""
+
+__all__ = [
+    "CampaignError",
+    "InputError",
+    "SceneError",
+    "RunFileError",
+]
+
+
+class CampaignError(Exception):
+    """Base class of every error raised on purpose by ``campaign``."""
+
+
+class InputError(CampaignError, ValueError):
+    """A user-supplied value is out of range, of the wrong kind, or unknown.
+
+    Built from the field name, the offending value and a description of what is allowed, so every
+    message has the same shape: ``<field> = <value>: <allowed>``.
+    """
+
+    def __init__(self, field: str, value: object, allowed: str):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field} = {value!r}: {allowed}")
+
+
+class SceneError(InputError):
+    """An invalid physical scene (tank, fill depth, sway, probe, gravity)."""
+
+
+class RunFileError(CampaignError):
+    """A run file or table on disk is missing, unreadable or does not follow the schema."""

@@ -1,0 +1,189 @@
+"""Run file: one scene, one model, probe series as a CF-1.11 ``timeSeries`` netCDF.
+
+Schema (../shared/design.md, "Run file"): dims ``probe`` and ``time``; coords ``time`` (s from the
+start of motion), ``probe`` (names, ``cf_role = timeseries_id``), ``probe_x(probe)`` (m from the
+left wall) and the scalar coords ``amplitude`` (A/L) and ``period_ratio`` (T/T1), so that runs
+combine by coordinates; ``eta(probe, time)`` = (h_probe - h)/L and ``tank_x(time)`` (m). Global
+attributes carry the scene, the model and every setting (``settings_json`` holds them exactly), so
+the file alone reproduces the run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import xarray as xr
+
+from campaign import __version__
+from campaign.errors import RunFileError
+from campaign.io.atomic import write_atomic
+from campaign.scene import Probe, Scene, Sway, Tank
+
+__all__ = [
+    "MODELS",
+    "REQUIRED_RUN_ATTRS",
+    "build_run_dataset",
+    "scene_from_attrs",
+    "settings_from_attrs",
+    "write_netcdf",
+    "read_run",
+]
+
+MODELS = ("linear", "modal", "sph")
+"""Models a run file may come from (attribute ``model``)."""
+
+REQUIRED_RUN_ATTRS = (
+    "model", "amplitude", "period_ratio", "period", "tank_length", "tank_height", "fill_depth",
+    "gravity", "ramp_periods", "status", "campaign_version",
+)
+
+
+def _attr_value(value: Any) -> Any:
+    """A netCDF-storable form of a setting: bools and None become strings, sequences arrays."""
+    if isinstance(value, bool) or value is None:
+        return str(value).lower()
+    if isinstance(value, (int, float, str, np.integer, np.floating)):
+        return value
+    if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+        return np.asarray(value)
+    return json.dumps(value, sort_keys=True)
+
+
+def build_run_dataset(
+    scene: Scene,
+    model: str,
+    time: np.ndarray,
+    eta: np.ndarray,
+    settings: Mapping[str, Any] | None = None,
+    status: str = "ok",
+    extra_attrs: Mapping[str, Any] | None = None,
+) -> xr.Dataset:
+    """Assemble a run file's dataset.
+
+    ``time`` (s, shape (nt,)) counts from the start of motion; ``eta`` (shape (n_probes, nt)) is
+    the dimensionless elevation in the order of ``scene.probes``. ``settings`` are the model's
+    resolved settings (flat keys), written as ``settings_json`` and as one attribute each.
+    """
+    if model not in MODELS:
+        raise RunFileError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+    time = np.asarray(time, dtype=float)
+    eta = np.asarray(eta, dtype=float)
+    if eta.shape != (len(scene.probes), time.size):
+        raise RunFileError(f"eta has shape {eta.shape}, expected {(len(scene.probes), time.size)}")
+    settings = dict(settings or {})
+    ds = xr.Dataset(
+        data_vars={
+            "eta": (("probe", "time"), eta, {
+                "long_name": "free-surface elevation at the probe, (h_probe - h) / L",
+                "standard_name": "sea_surface_height_above_mean_sea_level",
+                "units": "1",
+                "coordinates": "probe_x amplitude period_ratio",
+            }),
+            "tank_x": ("time", scene.tank_displacement(time), {
+                "long_name": "sway displacement of the tank, positive to the right",
+                "units": "m",
+            }),
+        },
+        coords={
+            "time": ("time", time, {
+                "long_name": "time since the start of motion", "units": "s", "axis": "T",
+                "standard_name": "time",
+            }),
+            "probe": ("probe", np.array(scene.probe_names, dtype=object), {
+                "long_name": "wave probe name (cm from the left wall)", "cf_role": "timeseries_id",
+            }),
+            "probe_x": ("probe", scene.probe_positions, {
+                "long_name": "probe distance from the left wall", "units": "m",
+            }),
+            "amplitude": ((), scene.sway.amplitude_ratio, {
+                "long_name": "sway amplitude over tank length, A/L", "units": "1",
+            }),
+            "period_ratio": ((), scene.period_ratio, {
+                "long_name": "sway period over first natural period, T/T1", "units": "1",
+            }),
+        },
+    )
+    now = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    ds.attrs = {
+        "Conventions": "CF-1.11",
+        "featureType": "timeSeries",
+        "title": f"{model} run: A/L = {scene.sway.amplitude_ratio:g}, T/T1 = {scene.period_ratio:.6g}",
+        "model": model,
+        "amplitude": scene.sway.amplitude_ratio,
+        "period_ratio": scene.period_ratio,
+        "period": scene.sway.period,
+        "first_natural_period": scene.natural_period(1),
+        "tank_length": scene.tank.length,
+        "tank_height": scene.tank.height,
+        "fill_depth": scene.tank.fill_depth,
+        "gravity": scene.gravity,
+        "ramp_periods": scene.sway.ramp_periods,
+        "status": status,
+        "campaign_version": __version__,
+        "source": f"campaign {__version__} ({model} model)",
+        "history": f"{now} created by campaign {__version__}",
+        "settings_json": json.dumps(settings, sort_keys=True),
+    }
+    for key, value in settings.items():
+        ds.attrs[f"setting_{key}"] = _attr_value(value)
+    for key, value in (extra_attrs or {}).items():
+        ds.attrs[key] = _attr_value(value)
+    return ds
+
+
+def scene_from_attrs(attrs: Mapping[str, Any], probe_names, probe_x) -> Scene:
+    """Rebuild the Scene a run file was made from (its attributes and probe coordinates)."""
+    tank = Tank(float(attrs["tank_length"]), float(attrs["tank_height"]), float(attrs["fill_depth"]))
+    sway = Sway(float(attrs["amplitude"]), float(attrs["period"]), float(attrs["ramp_periods"]))
+    probes = tuple(Probe(str(n), float(x)) for n, x in zip(probe_names, probe_x))
+    return Scene(tank=tank, sway=sway, probes=probes, gravity=float(attrs["gravity"]))
+
+
+def settings_from_attrs(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """The model settings a run file was made with (exact, from ``settings_json``)."""
+    return json.loads(attrs.get("settings_json", "{}"))
+
+
+def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    enc: dict[str, dict[str, Any]] = {}
+    for name, var in ds.variables.items():
+        if var.dtype.kind == "f" and var.ndim > 0:
+            enc[name] = {"zlib": True, "complevel": 4, "dtype": "float64"}
+    return enc
+
+
+def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write ``ds`` to ``path`` (netCDF4, compressed) atomically; return the path."""
+    enc = _encoding(ds)
+    return write_atomic(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", encoding=enc))
+
+
+def read_run(path: str | Path) -> xr.Dataset:
+    """Open a run file (loaded into memory) and check it against the schema.
+
+    Raises RunFileError naming the file and what is missing.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RunFileError(f"run file {path} does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        raise RunFileError(f"run file {path} cannot be read as netCDF: {exc}") from exc
+    missing = [a for a in REQUIRED_RUN_ATTRS if a not in ds.attrs]
+    if missing:
+        raise RunFileError(f"run file {path} lacks the attributes {', '.join(missing)}")
+    for var in ("eta",):
+        if var not in ds:
+            raise RunFileError(f"run file {path} lacks the variable {var!r}")
+    if set(ds["eta"].dims) != {"probe", "time"}:
+        raise RunFileError(f"run file {path}: eta has dims {ds['eta'].dims}, expected (probe, time)")
+    if not math.isfinite(float(ds.attrs["period"])):
+        raise RunFileError(f"run file {path}: period attribute is not finite")
+    return ds
