@@ -9,6 +9,7 @@ __all__ = [
     "InputError",
     "SceneError",
     "RunFileError",
+    "CheckpointError",
 ]
 
 
@@ -36,3 +37,7 @@ class SceneError(InputError):
 
 class RunFileError(CampaignError):
     """A run file or table on disk is missing, unreadable or does not follow the schema."""
+
+
+class CheckpointError(CampaignError):
+    """A checkpoint cannot be used: unreadable, or written by a run with other settings."""
