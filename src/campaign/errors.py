@@ -9,6 +9,7 @@ __all__ = [
     "InputError",
     "SceneError",
     "RunFileError",
+    "SolverDivergence",
     "CheckpointError",
 ]
 
@@ -41,3 +42,19 @@ class RunFileError(CampaignError):
 
 class CheckpointError(CampaignError):
     """A checkpoint cannot be used: unreadable, or written by a run with other settings."""
+
+
+class SolverDivergence(CampaignError):
+    """A simulation left its valid range (NaN, particle out of the tank, density or time step out of
+    bounds, compressibility rule broken): it stops instead of continuing silently.
+
+    ``reason`` says what went wrong, ``time`` (s) and ``step`` say when, ``particle`` is the index
+    of the offending fluid particle (-1 when the failure is global, such as the time step).
+    """
+
+    def __init__(self, reason: str, time: float, step: int, particle: int = -1):
+        self.reason = reason
+        self.time = time
+        self.step = step
+        self.particle = particle
+        super().__init__(f"SPH run diverged at t = {time:.6g} s (step {step}, particle {particle}): {reason}")
