@@ -11,6 +11,7 @@ __all__ = [
     "RunFileError",
     "SolverDivergence",
     "CheckpointError",
+    "WindowError",
 ]
 
 
@@ -58,3 +59,11 @@ class SolverDivergence(CampaignError):
         self.step = step
         self.particle = particle
         super().__init__(f"SPH run diverged at t = {time:.6g} s (step {step}, particle {particle}): {reason}")
+
+
+class WindowError(InputError):
+    """A series is too short for its analysis window (post-transient part of a run).
+
+    ``field`` names the option that set the window (e.g. ``transient_periods``), ``value`` its
+    value, and ``allowed`` states both numbers: where the window starts and how long the run lasts.
+    """
