@@ -1,0 +1,136 @@
+# JSON schema of a campaign config (config/*.yaml), checked by the Snakefile before any job runs.
+# Unknown keys are errors everywhere (additionalProperties: false); defaults are written here once.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: campaign config
+type: object
+additionalProperties: false
+required: [name, regions]
+
+definitions:
+  # A grid axis is a number, a list of numbers, or "start:stop:step" (stop included when on the
+  # grid). Each keyword applies to its own type only, so an error names the offending value.
+  amplitude_axis:
+    description: "A/L (dimensionless), 0 < A/L <= 0.3: a number, a list, or 'start:stop:step'"
+    type: [number, array, string]
+    exclusiveMinimum: 0
+    maximum: 0.3
+    minItems: 1
+    items: {type: number, exclusiveMinimum: 0, maximum: 0.3}
+    pattern: "^[0-9.eE+-]+:[0-9.eE+-]+:[0-9.eE+-]+$"
+  period_axis:
+    description: "T/T1 (dimensionless), 0 < T/T1 <= 10: a number, a list, or 'start:stop:step'"
+    type: [number, array, string]
+    exclusiveMinimum: 0
+    maximum: 10
+    minItems: 1
+    items: {type: number, exclusiveMinimum: 0, maximum: 10}
+    pattern: "^[0-9.eE+-]+:[0-9.eE+-]+:[0-9.eE+-]+$"
+
+properties:
+  name:
+    description: campaign name; results go to results/<name>/
+    type: string
+    pattern: "^[A-Za-z0-9_-]+$"
+  results:
+    description: results folder (default results/<name>)
+    type: string
+  periods:
+    description: simulated duration in forcing periods (regions may override)
+    type: number
+    exclusiveMinimum: 0
+    maximum: 10000
+    default: 100
+  transient_periods:
+    description: forcing periods skipped before the WEFD window (regions may override)
+    type: number
+    minimum: 0
+    default: 80
+  threads:
+    description: threads per run job (campaign run --threads); 1 measured fastest on 2 cores
+    type: integer
+    minimum: 1
+    maximum: 256
+    default: 1
+  mem_mb:
+    description: memory request per run job (MB)
+    type: integer
+    minimum: 100
+    default: 1000
+  runtime:
+    description: wall-time request per run job (minutes; used by cluster executors)
+    type: integer
+    minimum: 1
+    default: 60
+  checkpoint_every:
+    description: simulated seconds between checkpoints of a run (default from campaign run)
+    type: number
+    exclusiveMinimum: 0
+  scene:
+    description: the physical problem shared by every run
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      fill_depth: {description: "still depth h (m)", type: number, exclusiveMinimum: 0, default: 0.35}
+      tank_length: {description: "tank length L (m)", type: number, exclusiveMinimum: 0, default: 1.0}
+      tank_height: {description: "tank height (m)", type: number, exclusiveMinimum: 0, default: 1.0}
+      ramp_periods: {description: "start-up ramp of the sway (forcing periods)", type: number, minimum: 0, default: 0}
+      gravity: {description: "gravity g (m/s^2)", type: number, exclusiveMinimum: 0, default: 9.81}
+      probes:
+        description: "probe distances from the left wall (m)"
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+        default: [0.01, 0.05, 0.5, 0.95, 0.99]
+  regions:
+    description: parts of the (A/L, T/T1) grid, each run by one model
+    type: array
+    minItems: 1
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, model, amplitude, period_ratio]
+      properties:
+        name: {description: region name (its WEFD table is wefd/<name>.nc), type: string, pattern: "^[A-Za-z0-9_]+$"}
+        model: {description: model of every run of the region, enum: [linear, modal, sph]}
+        amplitude: {$ref: "#/definitions/amplitude_axis"}
+        period_ratio: {$ref: "#/definitions/period_axis"}
+        periods: {description: "duration (forcing periods)", type: number, exclusiveMinimum: 0, maximum: 10000}
+        transient_periods: {description: "WEFD transient (forcing periods)", type: number, minimum: 0}
+        resolution: {description: "SPH resolution N = h/dr", type: integer, minimum: 4, maximum: 1000}
+        numerics: {description: "model settings (keys of the model's settings class)", type: object, default: {}}
+        mem_mb: {description: "memory per run job of this region (MB)", type: integer, minimum: 100}
+        runtime: {description: "wall-time request per run job of this region (minutes)", type: integer, minimum: 1}
+  theory:
+    description: theory curves drawn over the campaign (campaign theory)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      models:
+        type: array
+        items: {enum: [linear, duffing, modal]}
+        default: [linear, duffing, modal]
+      amplitude: {$ref: "#/definitions/amplitude_axis"}
+      period_ratio:
+        $ref: "#/definitions/period_axis"
+        default: "0.5:1.6:0.01"
+  figures:
+    description: what the report draws
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      probe: {description: probe of the WEFD figures, type: string, default: eta5}
+      cases:
+        description: runs that get time series, spectra, phase maps (and an SPH snapshot)
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [region, amplitude, period_ratio]
+          properties:
+            region: {type: string}
+            amplitude: {type: number, exclusiveMinimum: 0}
+            period_ratio: {type: number, exclusiveMinimum: 0}

@@ -1,0 +1,201 @@
+"""Campaign grid: expand a validated campaign config into deterministic runs, ids and paths.
+
+A campaign config (``config/*.yaml``, schema ``config/schema.yaml``) lists ``regions`` of the
+(A/L, T/T1) plane, each run by one model. This module turns it into one :class:`RunSpec` per grid
+point and region, with
+
+- grid values formatted as fixed strings (``format_value``: 10 significant digits, so
+  ``0.1 + 0.2`` is ``"0.3"``, never ``"0.30000000000000004"``), used in file names and passed
+  verbatim to ``campaign run``;
+- a run id ``A<amplitude>-T<period_ratio>-<fingerprint>`` where the fingerprint is the one
+  ``campaign run`` itself computes (``campaign.config.RunConfig.fingerprint``) over every
+  setting that changes the result, defaults resolved: scene, model, duration, sampling and the
+  model's full numerics. Changing a numerics setting (or a default of the code) yields new run
+  ids, hence new runs, never a silent reuse of old files; what does not change the series
+  (threads, checkpoints, the WEFD window) is left out, so changing it reuses completed runs.
+
+Paths are relative to the campaign's results folder, ``results/<name>/``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping
+
+from campaign.config import build_run_config
+from campaign.errors import InputError
+
+__all__ = [
+    "RunSpec",
+    "format_value",
+    "parse_axis",
+    "numerics_digest",
+    "expand_runs",
+    "theory_amplitudes",
+    "results_folder",
+    "check_window",
+]
+
+_ID_DIGITS = 10
+"""Hex digits of the fingerprint kept in a run id (40 bits: collisions are out of reach)."""
+
+_SCENE_OPTIONS = ("fill_depth", "tank_length", "tank_height", "ramp_periods", "gravity")
+
+
+def format_value(value: float) -> str:
+    """A grid value as a fixed string: 10 significant digits, no trailing zeros (``1.044``)."""
+    return f"{float(value):.10g}"
+
+
+def parse_axis(spec: Any, key: str) -> list[str]:
+    """Expand one grid axis into sorted, unique fixed strings.
+
+    ``spec`` is a number, a list of numbers, or ``"start:stop:step"`` (stop included when it lies
+    on the grid). Every value must be a finite number > 0; otherwise InputError names ``key``.
+    """
+    if isinstance(spec, str):
+        try:
+            start, stop, step = (float(p) for p in spec.split(":"))
+        except ValueError:
+            raise InputError(key, spec, "must be a number, a list of numbers or 'start:stop:step'") from None
+        if not (step > 0 and stop >= start and math.isfinite(stop)):
+            raise InputError(key, spec, "'start:stop:step' needs step > 0 and stop >= start")
+        count = int(math.floor((stop - start) / step + 1e-9)) + 1
+        values = [start + i * step for i in range(count)]
+    elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        values = [float(spec)]
+    elif isinstance(spec, (list, tuple)) and spec:
+        values = list(spec)
+    else:
+        raise InputError(key, spec, "must be a number, a non-empty list of numbers or 'start:stop:step'")
+    out: set[float] = set()
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+            raise InputError(key, v, "every value must be a finite number > 0")
+        out.add(float(format_value(v)))
+    return [format_value(v) for v in sorted(out)]
+
+
+def numerics_digest(numerics: Mapping[str, Any]) -> str:
+    """Content name of a --numerics document (SHA-256 of its canonical JSON, 12 hex digits)."""
+    text = json.dumps(numerics, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation of a campaign: a grid point of one region, run by one model.
+
+    ``amplitude`` (A/L) and ``period_ratio`` (T/T1) are fixed strings (``format_value``);
+    ``options`` are the other ``campaign run`` options that change the result (scene, periods,
+    resolution); ``numerics`` is the --numerics document ``{model: {key: value}}``;
+    ``fingerprint`` is ``campaign run``'s own fingerprint of the resolved configuration and
+    ``period`` the forcing period T (s).
+    """
+
+    region: str
+    model: str
+    amplitude: str
+    period_ratio: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    numerics: Mapping[str, Any] = field(default_factory=dict)
+    fingerprint: str = ""
+    period: float = 0.0
+
+    @property
+    def run_id(self) -> str:
+        """``A<amplitude>-T<period_ratio>-<fingerprint>``, e.g. ``A0.03-T1.044-3f2a9c01be``."""
+        return f"A{self.amplitude}-T{self.period_ratio}-{self.fingerprint[:_ID_DIGITS]}"
+
+    @property
+    def path(self) -> str:
+        """Run file, relative to the results folder: ``runs/<model>/<run_id>.nc``."""
+        return f"runs/{self.model}/{self.run_id}.nc"
+
+    @property
+    def numerics_path(self) -> str:
+        """Content-named --numerics file, relative to the results folder."""
+        return f"numerics/{numerics_digest(self.numerics)}.yaml"
+
+    def arguments(self) -> list[str]:
+        """``campaign run`` arguments for this run (without --numerics, --threads, --out)."""
+        args = ["--model", self.model, "--amplitude", self.amplitude, "--period-ratio", self.period_ratio]
+        for key, value in self.options.items():
+            option = "--" + key.replace("_", "-")
+            if key == "probes":
+                value = ",".join(format_value(x) for x in value)
+            args += [option, format_value(value) if isinstance(value, float) else str(value)]
+        return args
+
+
+def results_folder(config: Mapping[str, Any]) -> str:
+    """``results/<name>`` unless the config sets ``results`` explicitly."""
+    return str(config.get("results") or f"results/{config['name']}")
+
+
+def check_window(periods: float, transient: float, key: str) -> None:
+    """The WEFD window (``transient`` periods to the end) must hold at least one forcing period."""
+    if not transient + 1.0 <= periods:
+        raise InputError(key, periods, f"must exceed the transient window ({transient:g} periods) by at least one period")
+
+
+def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, Any]) -> Iterable[RunSpec]:
+    key = f"regions[{index}]"
+    periods = float(region.get("periods", config["periods"]))
+    transient = float(region.get("transient_periods", config["transient_periods"]))
+    check_window(periods, transient, f"{key}.periods")
+    model = region["model"]
+    options: dict[str, Any] = {k: float(v) for k, v in (config.get("scene") or {}).items() if k in _SCENE_OPTIONS}
+    if "probes" in (config.get("scene") or {}):
+        options["probes"] = [float(x) for x in config["scene"]["probes"]]
+    options["periods"] = periods
+    if model == "sph":
+        if region.get("resolution") is None:
+            raise InputError(f"{key}.resolution", None, "an sph region needs a resolution N = h/dr (integer >= 4)")
+        options["resolution"] = int(region["resolution"])
+    elif region.get("resolution") is not None:
+        raise InputError(f"{key}.resolution", region["resolution"], "applies to model sph only")
+    numerics = {model: dict(region.get("numerics") or {})} if region.get("numerics") else {}
+    for amplitude in parse_axis(region["amplitude"], f"{key}.amplitude"):
+        for ratio in parse_axis(region["period_ratio"], f"{key}.period_ratio"):
+            values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **options}
+            try:
+                run = build_run_config(values, numerics)
+            except InputError as exc:
+                raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
+            yield RunSpec(
+                region=region["name"], model=model, amplitude=amplitude, period_ratio=ratio,
+                options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
+            )
+
+
+def expand_runs(config: Mapping[str, Any]) -> list[RunSpec]:
+    """Every run of a (schema-validated) campaign config, region by region, in grid order.
+
+    Raises InputError naming the key when an axis value is not > 0, a region name repeats, an
+    SPH region lacks its resolution, a region's duration leaves no WEFD window, or a scene or
+    numerics value is refused by ``campaign run``'s own checks. Two regions with the same
+    model, point and settings share one run (same id, same file).
+    """
+    names = [r["name"] for r in config["regions"]]
+    for name in names:
+        if names.count(name) > 1:
+            raise InputError("regions[].name", name, "region names must be unique")
+    specs: list[RunSpec] = []
+    for index, region in enumerate(config["regions"]):
+        specs.extend(_region_specs(index, region, config))
+    return specs
+
+
+def theory_amplitudes(config: Mapping[str, Any]) -> list[str]:
+    """Amplitudes the theory curves are drawn for: ``theory.amplitude`` or every region's."""
+    theory = config.get("theory") or {}
+    if "amplitude" in theory:
+        return parse_axis(theory["amplitude"], "theory.amplitude")
+    values: set[str] = set()
+    for index, region in enumerate(config["regions"]):
+        values.update(parse_axis(region["amplitude"], f"regions[{index}].amplitude"))
+    return sorted(values, key=float)
