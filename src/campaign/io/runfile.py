@@ -6,6 +6,9 @@ left wall) and the scalar coords ``amplitude`` (A/L) and ``period_ratio`` (T/T1)
 combine by coordinates; ``eta(probe, time)`` = (h_probe - h)/L and ``tank_x(time)`` (m). Global
 attributes carry the scene, the model and every setting (``settings_json`` holds them exactly), so
 the file alone reproduces the run.
+
+Solver diagnostics (time step, max |drho/rho0|, kinetic energy, ...) live on their own coarse
+axis ``diagnostic_time`` (s), as variables ``diagnostic_<name>``, apart from the probe series.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from campaign.scene import Probe, Scene, Sway, Tank
 __all__ = [
     "MODELS",
     "REQUIRED_RUN_ATTRS",
+    "DIAGNOSTIC_ATTRS",
     "build_run_dataset",
     "scene_from_attrs",
     "settings_from_attrs",
@@ -41,6 +45,38 @@ REQUIRED_RUN_ATTRS = (
     "model", "amplitude", "period_ratio", "period", "tank_length", "tank_height", "fill_depth",
     "gravity", "ramp_periods", "status", "campaign_version",
 )
+
+DIAGNOSTIC_ATTRS: dict[str, dict[str, str]] = {
+    "dt": {"long_name": "solver time step", "units": "s"},
+    "max_density_deviation": {"long_name": "maximum over the fluid of |rho - rho0| / rho0", "units": "1"},
+    "kinetic_energy": {"long_name": "kinetic energy of the fluid relative to the tank, per unit width", "units": "J m-1"},
+    "max_speed": {"long_name": "maximum particle speed relative to the tank", "units": "m s-1"},
+    "max_velocity": {"long_name": "maximum particle speed relative to the tank", "units": "m s-1"},
+    "steps": {"long_name": "solver steps taken since the start", "units": "1"},
+}
+"""CF attributes of the known diagnostics series (name without the ``diagnostic_`` prefix)."""
+
+
+def _diagnostic_vars(diagnostics: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Coordinates and variables of the diagnostics series (``diagnostics["time"]`` is their axis)."""
+    if "time" not in diagnostics:
+        raise RunFileError("diagnostics lack their 'time' axis")
+    t = np.asarray(diagnostics["time"], dtype=float)
+    coords = {"diagnostic_time": ("diagnostic_time", t, {
+        "long_name": "time of the solver diagnostics since the start of motion", "units": "s",
+    })}
+    data: dict[str, Any] = {}
+    for name, values in diagnostics.items():
+        if name == "time":
+            continue
+        values = np.asarray(values)
+        if values.shape != t.shape:
+            raise RunFileError(f"diagnostic {name!r} has shape {values.shape}, its time axis {t.shape}")
+        meta = DIAGNOSTIC_ATTRS.get(name)
+        if meta is None:
+            raise RunFileError(f"diagnostic {name!r} has no long name and units in DIAGNOSTIC_ATTRS")
+        data[f"diagnostic_{name}"] = ("diagnostic_time", values, dict(meta))
+    return coords, data
 
 
 def _attr_value(value: Any) -> Any:
@@ -62,12 +98,15 @@ def build_run_dataset(
     settings: Mapping[str, Any] | None = None,
     status: str = "ok",
     extra_attrs: Mapping[str, Any] | None = None,
+    diagnostics: Mapping[str, Any] | None = None,
 ) -> xr.Dataset:
     """Assemble a run file's dataset.
 
     ``time`` (s, shape (nt,)) counts from the start of motion; ``eta`` (shape (n_probes, nt)) is
     the dimensionless elevation in the order of ``scene.probes``. ``settings`` are the model's
     resolved settings (flat keys), written as ``settings_json`` and as one attribute each.
+    ``diagnostics`` maps names of DIAGNOSTIC_ATTRS (plus ``time``, their own axis) to 1D arrays.
+    ``status`` is "ok" or the reason the run stopped; ``extra_attrs`` adds global attributes.
     """
     if model not in MODELS:
         raise RunFileError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
@@ -76,6 +115,7 @@ def build_run_dataset(
     if eta.shape != (len(scene.probes), time.size):
         raise RunFileError(f"eta has shape {eta.shape}, expected {(len(scene.probes), time.size)}")
     settings = dict(settings or {})
+    diag_coords, diag_vars = _diagnostic_vars(diagnostics) if diagnostics else ({}, {})
     ds = xr.Dataset(
         data_vars={
             "eta": (("probe", "time"), eta, {
@@ -88,6 +128,7 @@ def build_run_dataset(
                 "long_name": "sway displacement of the tank, positive to the right",
                 "units": "m",
             }),
+            **diag_vars,
         },
         coords={
             "time": ("time", time, {
@@ -106,6 +147,7 @@ def build_run_dataset(
             "period_ratio": ((), scene.period_ratio, {
                 "long_name": "sway period over first natural period, T/T1", "units": "1",
             }),
+            **diag_coords,
         },
     )
     now = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
