@@ -1,0 +1,113 @@
+"""``campaign run``: one scene with one model (linear, modal or SPH) into a CF netCDF run file.
+
+Exit status: 0 when the run finished, 2 for bad input (one line naming the option), 3 when the
+model failed (SPH divergence, modal blow-up): the run file and ``RUN.status.json`` then hold the
+reason, the time it happened and the series up to it.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
+from campaign.errors import InputError
+from campaign.runner import config_from_run_file, run_scene
+
+__all__ = ["register", "EXIT_MODEL_FAILED"]
+
+EXIT_MODEL_FAILED = 3
+"""Exit status of a run whose model failed (its run file and status file are written)."""
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def _numbers(text: str) -> list[float]:
+    try:
+        return [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "run",
+        help="run one scene with one model into a run file",
+        description=__doc__.split("\n\n")[0],
+        epilog="Exit status: 0 done, 2 bad input, 3 the model failed (run and status files written).",
+    )
+    p.add_argument("--model", choices=MODELS, help="linear theory, nonlinear modal ODEs or the SPH solver")
+    p.add_argument("--amplitude", type=_number, help="sway amplitude A/L (0 ... 0.5)")
+    p.add_argument("--period-ratio", type=_number, help="sway period T/T1 (T1: first natural period)")
+    p.add_argument("--fill-depth", type=_number, help=f"still-water depth h (m; default {SCENE_DEFAULTS['fill_depth']})")
+    p.add_argument("--tank-length", type=_number, help=f"tank length L (m; default {SCENE_DEFAULTS['tank_length']})")
+    p.add_argument("--tank-height", type=_number, help=f"tank height (m; default {SCENE_DEFAULTS['tank_height']})")
+    p.add_argument("--ramp-periods", type=_number, help="start-up ramp of the sway in periods (default 0: abrupt)")
+    p.add_argument("--gravity", type=_number, help=f"g (m/s^2; default {SCENE_DEFAULTS['gravity']})")
+    p.add_argument("--probes", type=_numbers, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
+    p.add_argument("--periods", type=_number, help=f"duration in forcing periods (default {RUN_DEFAULTS['periods']:g})")
+    p.add_argument("--samples-per-period", type=_integer,
+                   help=f"probe samples per forcing period (default {RUN_DEFAULTS['samples_per_period']})")
+    p.add_argument("--resolution", type=_integer, help="SPH resolution N = fill depth / particle spacing (default 40)")
+    p.add_argument("--numerics", type=Path, metavar="FILE.yaml", help="model settings: sections sph:, modal:, linear:")
+    p.add_argument("--from", dest="from_run", type=Path, metavar="RUN.nc",
+                   help="rerun the configuration recorded in a run file (other options override it)")
+    p.add_argument("--out", type=Path, required=True, metavar="RUN.nc", help="run file to write")
+    p.add_argument("--checkpoint-every", type=_number, metavar="SECONDS",
+                   help="simulated seconds between checkpoints (default: every --checkpoint-wall wall seconds)")
+    p.add_argument("--checkpoint-wall", type=_number, default=300.0, metavar="SECONDS",
+                   help="wall seconds between checkpoints when --checkpoint-every is not given (default 300)")
+    resume = p.add_mutually_exclusive_group()
+    resume.add_argument("--resume", dest="resume", action="store_const", const="always", default="auto",
+                        help="continue from RUN.nc.ckpt, fail without one (default: continue when it matches)")
+    resume.add_argument("--restart", dest="resume", action="store_const", const="never",
+                        help="ignore any checkpoint and start over")
+    p.add_argument("--snapshots", type=_numbers, default=[], metavar="T1,T2,...",
+                   help="simulated times (s) of particle snapshots, written to RUN.snap.nc (SPH)")
+    p.add_argument("--snapshot-every", type=_number, metavar="SECONDS", help="a particle snapshot every SECONDS (SPH)")
+    p.add_argument("--vtk", action="store_true", help="also write the snapshots as VTK (RUN.snap.pvd + .vtu)")
+    p.add_argument("--threads", type=_integer, help="numba threads (Snakemake's {threads}; default: numba's)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or progress log lines")
+    p.set_defaults(func=main)
+
+
+SCENE_OPTIONS = ("model", "amplitude", "period_ratio", "fill_depth", "tank_length", "tank_height", "ramp_periods",
+                 "gravity", "probes", "periods", "samples_per_period", "resolution")
+
+
+def main(args: argparse.Namespace) -> int:
+    from campaign.cli.progress import ProgressReporter
+
+    options = {name: getattr(args, name) for name in SCENE_OPTIONS}
+    numerics = read_numerics(args.numerics) if args.numerics else None
+    if args.from_run is not None:
+        config = config_from_run_file(args.from_run, options, numerics)
+    else:
+        config = build_run_config(options, numerics)
+    if args.from_run is not None and args.from_run.resolve() == args.out.resolve():
+        raise InputError("--out", str(args.out), "must differ from --from (the recorded run would be overwritten)")
+    controls = build_run_controls(
+        config, checkpoint_every=args.checkpoint_every, checkpoint_wall=args.checkpoint_wall, resume=args.resume,
+        snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
+    )
+    reporter = ProgressReporter(quiet=args.quiet)
+    try:
+        outcome = run_scene(config, args.out, controls, progress=reporter)
+    finally:
+        reporter.close()
+    if not args.quiet:
+        print(f"{outcome.path}: {config.model} run, status {outcome.status}, {outcome.steps} steps, "
+              f"{outcome.wall_time:.1f} s wall")
+    return 0 if outcome.ok else EXIT_MODEL_FAILED
