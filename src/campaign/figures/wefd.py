@@ -1,0 +1,175 @@
+"""WEFD figure of one amplitude: averaged maxima against T/T1 with theory overlays.
+
+Like the reference paper's figures 2 and 5: the campaign's points (mean of the per-period maxima
+of one probe, with bars of one standard deviation), marker and colour by regime label, over
+
+- linear theory (thin solid line; singular at T1 and T3, so it is clipped to the plot),
+- the Duffing-like steady branches (dashed, one line per branch; a dotted vertical segment at
+  each end of a branch where the response jumps to another branch),
+- the modal time integration (line with its std band),
+
+with vertical lines at T3, 2 T3, 2 T2 and T1 (theory.md section 1). Failed runs (a status other
+than ok, or no finite maxima) are drawn as red crosses on the T/T1 axis.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from campaign.scene import STANDARD_GRAVITY, natural_angular_frequency  # noqa: E402
+
+__all__ = ["REGIME_STYLES", "resonance_lines", "plot_wefd", "jump_segments"]
+
+REGIME_STYLES: dict[str, tuple[str, str]] = {
+    "periodic-monochromatic": ("o", "tab:blue"),
+    "periodic-non-monochromatic": ("s", "tab:green"),
+    "doubling-frequency": ("D", "tab:purple"),
+    "tripling-period": ("^", "tab:orange"),
+    "period-doubling": ("v", "tab:olive"),
+    "quasi-periodic": ("P", "tab:cyan"),
+    "chaotic": ("*", "tab:red"),
+    "transient": ("h", "tab:gray"),
+}
+"""Marker and colour of each regime label (analysis.regimes); unknown labels get a black dot."""
+
+_FALLBACK_STYLE = (".", "black")
+
+
+def resonance_lines(fill_depth: float, tank_length: float, gravity: float = STANDARD_GRAVITY) -> dict[str, float]:
+    """T/T1 of the resonances marked on the figure: T3, 2 T3, 2 T2 and T1."""
+    sigma = {n: natural_angular_frequency(n, tank_length, fill_depth, gravity) for n in (1, 2, 3)}
+    ratio = {n: sigma[1] / sigma[n] for n in sigma}  # T_n / T1
+    return {"T3": ratio[3], "2 T3": 2 * ratio[3], "2 T2": 2 * ratio[2], "T1": 1.0}
+
+
+def _select(ds: xr.Dataset, amplitude: float, probe: str) -> xr.Dataset | None:
+    """The table's slice at ``amplitude`` (nearest within 1e-9 relative) and ``probe``."""
+    amps = np.asarray(ds["amplitude"].values, float)
+    hit = np.flatnonzero(np.abs(amps - amplitude) <= 1e-9 * max(1.0, abs(amplitude)))
+    if hit.size == 0 or probe not in list(ds["probe"].values):
+        return None
+    return ds.isel(amplitude=int(hit[0])).sel(probe=probe)
+
+
+def jump_segments(ratio: np.ndarray, branches: np.ndarray) -> list[tuple[float, float, float]]:
+    """Vertical jumps of a multi-branch steady response: (T/T1, eta from, eta to).
+
+    ``branches`` has shape (n_branch, n_ratio) with NaN where a branch does not exist. Where a
+    branch ends (its next or previous point is NaN) and another branch exists at that last point,
+    the response has to jump to the nearest such branch: one segment per branch end.
+    """
+    out: list[tuple[float, float, float]] = []
+    n_branch, n = branches.shape
+    for b in range(n_branch):
+        ok = np.isfinite(branches[b])
+        for i in np.flatnonzero(ok):
+            ends = (i + 1 < n and not ok[i + 1]) or (i > 0 and not ok[i - 1])
+            if not ends:
+                continue
+            others = [branches[o, i] for o in range(n_branch) if o != b and np.isfinite(branches[o, i])]
+            if others:
+                target = min(others, key=lambda v: abs(v - branches[b, i]))
+                out.append((float(ratio[i]), float(branches[b, i]), float(target)))
+    return out
+
+
+def _failed(point: xr.Dataset) -> np.ndarray:
+    """True where a point's run failed: a status variable other than ok, or no finite mean."""
+    mean = np.asarray(point["eta_max_mean"].values, float)
+    failed = ~np.isfinite(mean)
+    if "status" in point:
+        failed |= np.asarray(point["status"].values).astype(str) != "ok"
+    return failed
+
+
+def _draw_points(ax, point: xr.Dataset, label: str) -> float:
+    """Campaign points by regime; returns the largest mean + std drawn (for the y range)."""
+    ratio = np.asarray(point["period_ratio"].values, float)
+    mean = np.asarray(point["eta_max_mean"].values, float)
+    std = np.asarray(point["eta_max_std"].values, float)
+    regimes = np.asarray(point["regime"].values).astype(str) if "regime" in point else np.full(ratio.shape, "")
+    failed = _failed(point)
+    top = 0.0
+    for regime in sorted(set(regimes[~failed])):
+        sel = (regimes == regime) & ~failed
+        marker, colour = REGIME_STYLES.get(regime, _FALLBACK_STYLE)
+        ax.errorbar(ratio[sel], mean[sel], yerr=std[sel], fmt=marker, color=colour, ms=5, capsize=2,
+                    lw=0.8, label=f"{label}: {regime or 'unlabelled'}")
+        top = max(top, float(np.nanmax(mean[sel] + np.nan_to_num(std[sel]))))
+    if failed.any():
+        ax.plot(ratio[failed], np.zeros(int(failed.sum())), "x", color="red", ms=8, mew=2, clip_on=False,
+                label=f"{label}: failed run")
+    return top
+
+
+def _draw_duffing(ax, point: xr.Dataset) -> float:
+    ratio = np.asarray(point["period_ratio"].values, float)
+    values = np.asarray(point["eta_max_mean"].transpose("branch", "period_ratio").values, float)
+    for b, name in enumerate(point["branch"].values):
+        ax.plot(ratio, values[b], "--", color="tab:brown", lw=1.2, label="Duffing branches" if b == 0 else None)
+    for r, start, stop in jump_segments(ratio, values):
+        ax.plot([r, r], [start, stop], ":", color="tab:brown", lw=1.0)
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else 0.0
+
+
+def plot_wefd(
+    amplitude: float,
+    tables: Mapping[str, xr.Dataset],
+    theory: Mapping[str, xr.Dataset],
+    probe: str = "eta5",
+    fill_depth: float = 0.35,
+    tank_length: float = 1.0,
+    gravity: float = STANDARD_GRAVITY,
+    title: str | None = None,
+    lines: Sequence[str] = ("T3", "2 T3", "2 T2", "T1"),
+):
+    """Draw the WEFD of ``probe`` at A/L = ``amplitude``; return the matplotlib Figure.
+
+    ``tables`` maps a label (region name) to a campaign WEFD table, ``theory`` maps ``linear``,
+    ``duffing`` and ``modal`` to theory tables (same schema; Duffing with a ``branch`` dim).
+    Tables without this amplitude or probe are skipped.
+    """
+    fig, ax = plt.subplots(figsize=(8.0, 4.8), layout="constrained")
+    top = 0.0
+    modal = theory.get("modal")
+    if modal is not None and (point := _select(modal, amplitude, probe)) is not None:
+        ratio = np.asarray(point["period_ratio"].values, float)
+        mean = np.asarray(point["eta_max_mean"].values, float)
+        std = np.nan_to_num(np.asarray(point["eta_max_std"].values, float))
+        ax.plot(ratio, mean, "-", color="tab:olive", lw=1.2, label="modal (time integration)")
+        ax.fill_between(ratio, mean - std, mean + std, color="tab:olive", alpha=0.2, lw=0)
+        if np.isfinite(mean).any():
+            top = max(top, float(np.nanmax(mean)))
+    duffing = theory.get("duffing")
+    if duffing is not None and (point := _select(duffing, amplitude, probe)) is not None and "branch" in point.dims:
+        top = max(top, _draw_duffing(ax, point))
+    for label, table in tables.items():
+        if (point := _select(table, amplitude, probe)) is not None:
+            top = max(top, _draw_points(ax, point, label))
+    top = top if top > 0 and math.isfinite(top) else 0.1
+    linear = theory.get("linear")
+    if linear is not None and (point := _select(linear, amplitude, probe)) is not None:
+        ratio = np.asarray(point["period_ratio"].values, float)
+        mean = np.asarray(point["eta_max_mean"].values, float)
+        ax.plot(ratio, np.where(mean <= 1.5 * top, mean, np.nan), "-", color="0.35", lw=1.0, label="linear theory")
+    ax.set_ylim(0.0, 1.15 * top)
+    positions = resonance_lines(fill_depth, tank_length, gravity)
+    for name in lines:
+        ax.axvline(positions[name], color="0.6", lw=0.8, ls="-.")
+        ax.text(positions[name], 1.0, f" {name}", transform=ax.get_xaxis_transform(), rotation=90,
+                va="top", ha="right", fontsize=8, color="0.3")
+    ax.set_xlabel("T / T1")
+    ax.set_ylabel(f"{probe}: mean of the per-period maxima (eta = (h_probe - h) / L)")
+    ax.set_title(title or f"WEFD at A/L = {amplitude:g}, probe {probe}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    return fig
