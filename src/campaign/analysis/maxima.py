@@ -1,0 +1,97 @@
+"""Maxima of a probe series: the spike rule, per-period maxima and local peaks.
+
+Spike rule (why: a splash crossing a wave probe can put one sample far above the free surface, and
+one such sample would set the maximum of its forcing period). A sample i is a spike when it stands
+above the larger of its two neighbours by more than both
+
+* ``SPIKE_RULE.sigma_factor`` robust standard deviations of the second difference
+  eta[i-1] - 2 eta[i] + eta[i+1] over the window (1.4826 x median absolute deviation), and
+* ``SPIKE_RULE.range_fraction`` of the robust range of the signal (99th minus 1st percentile).
+
+The first condition ignores the curvature of a smooth crest and measurement noise; the second
+keeps legitimate sharp crests (a crest that climbs over several samples never qualifies). A spike
+is replaced by the mean of its two neighbours before the maxima are taken. Only single samples are
+spikes: anything two samples wide or more is treated as real.
+
+Maxima ("per_period", the default): the largest sample of each whole forcing period of the window,
+refined by the parabola through it and its two neighbours when it is a strict interior local
+maximum (so a crest between samples is not under-read by up to 1 - cos(pi/samples per period)).
+"local": every peak of scipy.signal.find_peaks with a prominence of at least ``prominence`` times
+the robust range, refined the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+
+__all__ = ["SpikeRule", "SPIKE_RULE", "remove_spikes", "refine_peak", "per_period_maxima", "local_maxima"]
+
+
+@dataclass(frozen=True)
+class SpikeRule:
+    """Thresholds of the spike rule (module docstring)."""
+
+    sigma_factor: float = 10.0
+    """Spike height above the larger neighbour, in robust std of the second difference."""
+    range_fraction: float = 0.05
+    """Spike height above the larger neighbour, as a fraction of the robust signal range."""
+
+
+SPIKE_RULE = SpikeRule()
+
+
+def _robust_range(x: np.ndarray) -> np.ndarray:
+    lo, hi = np.percentile(x, [1.0, 99.0], axis=-1)
+    return hi - lo
+
+
+def remove_spikes(eta: np.ndarray, rule: SpikeRule = SPIKE_RULE) -> tuple[np.ndarray, np.ndarray]:
+    """Replace single-sample spikes along the last axis by the mean of their neighbours.
+
+    Returns the cleaned copy and the number of spikes per series (shape ``eta.shape[:-1]``).
+    """
+    eta = np.array(eta, dtype=float, copy=True)
+    left, mid, right = eta[..., :-2], eta[..., 1:-1], eta[..., 2:]
+    d2 = left - 2.0 * mid + right
+    med = np.median(d2, axis=-1, keepdims=True)
+    sigma = 1.4826 * np.median(np.abs(d2 - med), axis=-1, keepdims=True)
+    limit = np.maximum(rule.sigma_factor * sigma, rule.range_fraction * _robust_range(eta)[..., None])
+    spike = (mid - np.maximum(left, right)) > limit
+    # neighbours of a spike are never spikes themselves, so the replacement reads clean values
+    mid[spike] = 0.5 * (left[spike] + right[spike])
+    return eta, spike.sum(axis=-1)
+
+
+def refine_peak(y: np.ndarray, i: int) -> float:
+    """Height of the parabola through y[i-1], y[i], y[i+1] when y[i] is a strict interior maximum.
+
+    Otherwise y[i] itself (a maximum on the edge of the series, or a flat top).
+    """
+    if i <= 0 or i >= y.size - 1:
+        return float(y[i])
+    y0, y1, y2 = float(y[i - 1]), float(y[i]), float(y[i + 1])
+    curvature = y0 - 2.0 * y1 + y2
+    if not (y1 >= y0 and y1 >= y2 and curvature < 0.0):
+        return y1
+    offset = 0.5 * (y0 - y2) / curvature
+    return y1 - 0.25 * (y0 - y2) * offset
+
+
+def per_period_maxima(eta: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """The refined maximum of the 1D series ``eta`` within each period ``edges[j]:edges[j+1]``."""
+    out = np.empty(edges.size - 1)
+    for j in range(edges.size - 1):
+        i = int(edges[j]) + int(np.argmax(eta[edges[j]:edges[j + 1]]))
+        out[j] = refine_peak(eta, i)
+    return out
+
+
+def local_maxima(eta: np.ndarray, start: int, stop: int, prominence: float) -> np.ndarray:
+    """Refined local peaks of the 1D series ``eta`` in ``start:stop`` with a relative prominence."""
+    segment = eta[start:stop]
+    scale = float(_robust_range(segment))
+    peaks, _ = find_peaks(segment, prominence=prominence * scale if scale > 0 else None)
+    return np.array([refine_peak(eta, start + int(p)) for p in peaks], dtype=float)

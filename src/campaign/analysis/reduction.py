@@ -1,0 +1,269 @@
+"""WEFD table of a campaign: every run file reduced with xarray + dask into one table.
+
+``reduce_campaign`` opens all run files with ``xarray.open_mfdataset`` (netCDF4 engine, files
+opened and preprocessed in parallel, no index built on ``time``) and combines them by their
+scalar coordinates (amplitude, period_ratio) with every combine option explicit. The
+preprocessing turns each file into a lazy per-run reduction (one dask task per file that reads
+that file's series, takes its maxima and labels its regime), so a run's series is in memory only
+while its task runs: peak memory does not grow with the number of files. A run whose ``status``
+attribute is not "ok" is not read: its point gets NaN statistics, ``n_maxima`` = 0, the regime
+``unclassified`` and its status in the table's ``status`` variable. Mixed models are allowed;
+``model`` says which produced each point. The runs must form a full (amplitude x period_ratio)
+grid, share the probes and the tank, and have one file per grid point.
+
+``reduce_campaign_loop`` does the same one file after the other without dask (reference and
+benchmark baseline).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from pathlib import Path
+from typing import Iterable
+
+import dask
+import dask.array as da
+import numpy as np
+import xarray as xr
+
+from campaign.analysis.regimes import DEFAULT_THRESHOLDS, REGIMES, UNCLASSIFIED, RegimeThresholds
+from campaign.analysis.wefd import (
+    DEFAULT_PROBE,
+    MAXIMA_METHODS,
+    maxima_statistics,
+    reduce_run,
+    regime_of,
+    run_probe_index,
+    table_attrs,
+)
+from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
+from campaign.errors import InputError, RunFileError, WindowError
+from campaign.io import build_wefd_dataset, read_run, write_wefd
+from campaign.io.runfile import REQUIRED_RUN_ATTRS
+
+__all__ = ["SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
+
+log = logging.getLogger(__name__)
+
+SCHEDULERS = ("threads", "processes", "synchronous")
+"""dask schedulers ``reduce_campaign`` accepts (``workers`` sets the number of threads or processes)."""
+
+_TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
+_CODES = {label: i for i, label in enumerate(REGIMES)}
+
+
+def collect_run_files(paths: Iterable[str | Path]) -> list[Path]:
+    """Run files named by ``paths``: files as given, folders as their ``*.nc`` files (sorted)."""
+    files: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            files.extend(sorted(p.glob("*.nc")))
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InputError("RUN", str(p), "must be a run file or a folder of run files")
+    if not files:
+        raise InputError("RUN", [str(p) for p in paths], "no run files (*.nc) found")
+    return files
+
+
+def _check_options(transient_periods: float, method: str, scheduler: str, workers: int) -> None:
+    if method not in MAXIMA_METHODS:
+        raise InputError("method", method, f"must be one of {', '.join(MAXIMA_METHODS)}")
+    if scheduler not in SCHEDULERS:
+        raise InputError("scheduler", scheduler, f"must be one of {', '.join(SCHEDULERS)}")
+    if not (isinstance(workers, int) and workers >= 1):
+        raise InputError("workers", workers, "must be an integer >= 1")
+    if not (np.isfinite(transient_periods) and transient_periods >= 0):
+        raise InputError("transient_periods", transient_periods, "must be a finite number of forcing periods >= 0")
+
+
+def _reduce_series(time, eta, attrs, transient_periods, method, index, thresholds, source) -> np.ndarray:
+    """One run's (n_probes, 4) block: mean, std and number of maxima, and the regime code (column 3)."""
+    try:
+        stats = maxima_statistics(time, eta, float(attrs["period"]), transient_periods, method)
+    except WindowError as exc:
+        raise WindowError(f"{exc.field} (run file {source})", exc.value, exc.allowed) from None
+    label = regime_of(time, eta[index], attrs, transient_periods, thresholds)
+    code = _CODES.get(label, -1)
+    return np.column_stack([stats.eta_max_mean, stats.eta_max_std, stats.n_maxima, np.full(eta.shape[0], code)])
+
+
+def _point(amplitude, ratio, probes, probe_x, block, model, status, tank) -> xr.Dataset:
+    """One grid point: its (n_probes, 4) block (mean, std, n_maxima, regime code) on (amplitude, period_ratio)."""
+    point = ("amplitude", "period_ratio")
+    return xr.Dataset(
+        data_vars={
+            "eta_max_mean": (point + ("probe",), block[None, None, :, 0]),
+            "eta_max_std": (point + ("probe",), block[None, None, :, 1]),
+            "n_maxima": (point + ("probe",), block[None, None, :, 2]),
+            "regime_code": (point, block[None, None, 0, 3]),
+            "model": (point, np.array([[model]], dtype=object)),
+            "status": (point, np.array([[status]], dtype=object)),
+        },
+        coords={
+            "amplitude": [amplitude],
+            "period_ratio": [ratio],
+            "probe": [str(p) for p in probes],
+            "probe_x": ("probe", np.asarray(probe_x, dtype=float)),
+        },
+        attrs=dict(zip(_TANK_ATTRS, tank)),
+    )
+
+
+def _diagnose(seen: list[tuple[str, float, float, tuple]]) -> None:
+    """Raise RunFileError for duplicated grid points or different tanks among (source, A/L, T/T1, tank)."""
+    points: dict[tuple[float, float], str] = {}
+    for source, amplitude, ratio, _ in seen:
+        other = points.setdefault((amplitude, ratio), source)
+        if other != source:
+            raise RunFileError(
+                f"run files {other} and {source} both hold A/L = {amplitude:g}, T/T1 = {ratio:g}: "
+                "one file per grid point (reduce each model's runs separately)"
+            )
+    tanks = {tank: source for source, _, _, tank in seen}
+    if len(tanks) > 1:
+        (t1, s1), (t2, s2) = list(tanks.items())[:2]
+        raise RunFileError(f"run files {s1} and {s2} have different tanks (L, H, h) = {t1} and {t2}")
+
+
+class _Preprocess:
+    """Turns one opened run file into its lazy reduction; records what each file says for checks."""
+
+    def __init__(self, transient_periods, method, probe, thresholds):
+        self.options = (transient_periods, method, thresholds)
+        self.probe = probe
+        self.seen: list[tuple[str, float, float, tuple]] = []
+        self._lock = threading.Lock()
+
+    def __call__(self, ds: xr.Dataset) -> xr.Dataset:
+        source = ds.encoding.get("source", "?")
+        missing = [a for a in REQUIRED_RUN_ATTRS if a not in ds.attrs]
+        if missing or "eta" not in ds:
+            raise RunFileError(f"run file {source} lacks {', '.join(missing) or 'the variable eta'}")
+        amplitude, ratio = float(ds["amplitude"].values), float(ds["period_ratio"].values)
+        with self._lock:
+            self.seen.append((source, amplitude, ratio, tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)))
+        index = run_probe_index(ds, self.probe)
+        n_probes = ds.sizes["probe"]
+        status = str(ds.attrs["status"])
+        if status == "ok":
+            attrs = {k: ds.attrs[k] for k in ("period", "period_ratio", "amplitude", "first_natural_period") if k in ds.attrs}
+            transient_periods, method, thresholds = self.options
+            block = dask.delayed(_reduce_series, pure=True)(
+                ds["time"].data, ds["eta"].transpose("probe", "time").data,
+                attrs, transient_periods, method, index, thresholds, source,
+            )
+            out = da.from_delayed(block, shape=(n_probes, 4), dtype=float)
+        else:
+            out = np.column_stack([np.full((n_probes, 2), np.nan), np.zeros(n_probes), np.full(n_probes, -1.0)])
+        tank = tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)
+        return _point(amplitude, ratio, ds["probe"].values, ds["probe_x"].values, out,
+                      str(ds.attrs["model"]), status, tank)
+
+    def diagnose(self) -> None:
+        _diagnose(self.seen)
+
+
+def _table(combined: xr.Dataset, attrs: dict) -> xr.Dataset:
+    """The WEFD table (``campaign.io.build_wefd_dataset``) plus ``status``, from computed reductions."""
+    codes = np.asarray(combined["regime_code"].values, dtype=float)
+    labels = np.array([[REGIMES[int(c)] if c >= 0 else UNCLASSIFIED for c in row] for row in codes], dtype=object)
+    n_maxima = np.asarray(combined["n_maxima"].values, dtype=float)
+    table = build_wefd_dataset(
+        combined["amplitude"].values, combined["period_ratio"].values,
+        combined["probe"].values, combined["probe_x"].values,
+        eta_max_mean=combined["eta_max_mean"].values, eta_max_std=combined["eta_max_std"].values,
+        n_maxima=n_maxima.astype(np.int64), regime=labels, model=combined["model"].values,
+        attrs={**{a: combined.attrs[a] for a in _TANK_ATTRS}, **attrs},
+    )
+    table["status"] = (("amplitude", "period_ratio"), np.asarray(combined["status"].values, dtype=object),
+                       {"long_name": "run status: ok, or why the run failed (then the point is NaN)"})
+    failed = int((table["status"] != "ok").sum())
+    if failed:
+        log.warning("%d of %d runs failed; their points are NaN (see the status variable)", failed, table["status"].size)
+    return table
+
+
+def _combine(datasets: list[xr.Dataset]) -> xr.Dataset:
+    return xr.combine_by_coords(
+        datasets, compat="equals", data_vars="all", coords="different", join="exact",
+        combine_attrs="drop_conflicts",
+    )
+
+
+def reduce_campaign(
+    paths: Iterable[str | Path],
+    out: str | Path | None = None,
+    transient_periods: float = DEFAULT_TRANSIENT_PERIODS,
+    method: str = "per_period",
+    *,
+    probe: str = DEFAULT_PROBE,
+    thresholds: RegimeThresholds = DEFAULT_THRESHOLDS,
+    workers: int = 2,
+    scheduler: str = "threads",
+    csv: bool = True,
+) -> xr.Dataset:
+    """WEFD table of the run files (or folders of them) in ``paths``, written to ``out`` if given.
+
+    ``probe`` labels each point's regime; dask runs with ``workers`` threads or processes of
+    ``scheduler``. Writes netCDF (and CSV beside it with ``csv``) atomically; returns the table.
+    """
+    _check_options(transient_periods, method, scheduler, workers)
+    files = collect_run_files(paths)
+    prep = _Preprocess(transient_periods, method, probe, thresholds)
+    with dask.config.set(scheduler=scheduler, num_workers=workers):
+        try:
+            combined = xr.open_mfdataset(
+                [str(f) for f in files], engine="netcdf4", chunks={}, create_default_indexes=False,
+                preprocess=prep, parallel=True, combine="by_coords", compat="equals", data_vars="all",
+                coords="different", join="exact", combine_attrs="drop_conflicts",
+            )
+        except ValueError as exc:
+            prep.diagnose()
+            raise RunFileError(
+                f"the {len(files)} run files do not combine into one (amplitude x period_ratio) grid "
+                f"with the same probes: {exc}"
+            ) from exc
+        prep.diagnose()
+        combined = combined.compute()
+    table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
+    if out is not None:
+        write_wefd(table, out, csv=csv)
+    return table
+
+
+def reduce_campaign_loop(
+    paths: Iterable[str | Path],
+    out: str | Path | None = None,
+    transient_periods: float = DEFAULT_TRANSIENT_PERIODS,
+    method: str = "per_period",
+    *,
+    probe: str = DEFAULT_PROBE,
+    thresholds: RegimeThresholds = DEFAULT_THRESHOLDS,
+    csv: bool = True,
+) -> xr.Dataset:
+    """``reduce_campaign`` one file after the other with ``read_run`` + ``reduce_run``, no dask."""
+    _check_options(transient_periods, method, "synchronous", 1)
+    files = collect_run_files(paths)
+    reduced, seen = [], []
+    for f in files:
+        ds = read_run(f)
+        tank = tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)
+        seen.append((str(f), float(ds["amplitude"]), float(ds["period_ratio"]), tank))
+        r = reduce_run(ds, transient_periods, method, probe=probe, thresholds=thresholds)
+        code = float(_CODES.get(str(r["regime"].values), -1))
+        block = np.column_stack([r["eta_max_mean"].values, r["eta_max_std"].values,
+                                 r["n_maxima"].values.astype(float), np.full(r.sizes["probe"], code)])
+        reduced.append(_point(float(r["amplitude"]), float(r["period_ratio"]), r["probe"].values,
+                              r["probe_x"].values, block, str(r["model"].values), str(r["status"].values), tank))
+    _diagnose(seen)
+    try:
+        combined = _combine(reduced)
+    except ValueError as exc:
+        raise RunFileError(f"the {len(files)} run files do not combine into one grid with the same probes: {exc}") from exc
+    table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
+    if out is not None:
+        write_wefd(table, out, csv=csv)
+    return table
