@@ -1,0 +1,57 @@
+"""``campaign wefd``: reduce run files into a WEFD table (netCDF plus CSV beside it).
+
+``campaign wefd RUN.nc [RUN.nc ...] --out wefd.nc`` (a folder stands for its *.nc files) takes the
+maxima of every probe after ``--transient-periods`` forcing periods, labels each run's regime from
+``--probe`` and writes the table of ../shared/design.md atomically, with xarray + dask.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from campaign.analysis.reduction import SCHEDULERS, reduce_campaign
+from campaign.analysis.wefd import DEFAULT_PROBE, MAXIMA_METHODS
+from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
+from campaign.cli.options import nonnegative_float
+from campaign.errors import InputError
+
+__all__ = ["register"]
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
+    return value
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("wefd", help="reduce run files into a WEFD table", description=__doc__.split("\n\n")[0])
+    p.add_argument("runs", type=Path, nargs="+", metavar="RUN.nc", help="run files, or folders of run files")
+    p.add_argument("--out", type=Path, required=True, help="WEFD table to write (.nc; a .csv is written beside it)")
+    p.add_argument("--transient-periods", type=nonnegative_float, default=DEFAULT_TRANSIENT_PERIODS,
+                   help="forcing periods skipped before the window (default %(default)g)")
+    p.add_argument("--method", choices=MAXIMA_METHODS, default="per_period",
+                   help="maxima: one per forcing period, or every prominent local peak (default %(default)s)")
+    p.add_argument("--probe", default=DEFAULT_PROBE, help="probe whose series labels the regime (default %(default)s)")
+    p.add_argument("--workers", type=_workers, default=2, help="dask workers (default %(default)d)")
+    p.add_argument("--scheduler", choices=SCHEDULERS, default="threads", help="dask scheduler (default %(default)s)")
+    p.add_argument("--no-csv", action="store_true", help="write the netCDF table only")
+    p.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.out.suffix.lower() != ".nc":
+        raise InputError("--out", str(args.out), "must end in .nc")
+    table = reduce_campaign(
+        args.runs, args.out, args.transient_periods, args.method, probe=args.probe,
+        workers=args.workers, scheduler=args.scheduler, csv=not args.no_csv,
+    )
+    failed = int((table["status"] != "ok").sum())
+    print(f"{args.out}: {table.sizes['amplitude']} amplitudes x {table.sizes['period_ratio']} period ratios "
+          f"x {table.sizes['probe']} probes, {failed} failed run(s)")
+    return 0
