@@ -101,6 +101,7 @@ properties:
         numerics: {description: "model settings (keys of the model's settings class)", type: object, default: {}}
         mem_mb: {description: "memory per run job of this region (MB)", type: integer, minimum: 100}
         runtime: {description: "wall-time request per run job of this region (minutes)", type: integer, minimum: 1}
+        threads: {description: "threads per run job of this region", type: integer, minimum: 1, maximum: 256}
   theory:
     description: theory curves drawn over the campaign (campaign theory)
     type: object

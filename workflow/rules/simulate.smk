@@ -61,7 +61,7 @@ rule run:
         f"{RESULTS}/benchmarks/run/{{model}}/{{run_id}}.tsv"
     params:
         args=run_arguments,
-    threads: config["threads"]
+    threads: run_resource("threads")
     resources:
         mem_mb=run_resource("mem_mb"),
         runtime=run_resource("runtime"),
