@@ -1,0 +1,99 @@
+"""Time integrators, in a registry (``INTEGRATORS``: name -> class) that the settings validate against.
+
+An integrator advances the state (x, y, u, v, rho) by one step through ``system.rates(state, t)``
+(one right-hand-side evaluation, returning a Rates object) and ``system.choose_dt(rates)`` (the
+adaptive step from the rates at the start of the step). ``extra_state``/``restore`` carry whatever
+the scheme keeps between steps, so a restart continues bit for bit.
+
+- ``rk4``: classical 4-stage Runge-Kutta (the reference study's scheme), 4 evaluations per step.
+- ``verlet``: kick-drift-kick Stoermer-Verlet, partitioned between velocity and (position, density),
+  2 evaluations per step: u_half = u + dt/2 a(n); (x, rho) advance with the rates at
+  (x_n, u_half, rho_n); a(n+1) at (x_n+1, u_half, rho_n+1) closes the step and opens the next one
+  (first same as last). It is symplectic for the acoustic system, stable up to omega dt < 2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from campaign.sph.rates import Rates
+
+__all__ = ["INTEGRATORS", "RK4", "Verlet"]
+
+
+def _axpy(state, rates, scale):
+    return (
+        state[0] + scale * rates.dx,
+        state[1] + scale * rates.dy,
+        state[2] + scale * rates.du,
+        state[3] + scale * rates.dv,
+        state[4] + scale * rates.drho,
+    )
+
+
+class RK4:
+    """Classical fourth-order Runge-Kutta."""
+
+    name = "rk4"
+    evaluations_per_step = 4
+    description = "classical 4-stage Runge-Kutta (reference)"
+
+    def step(self, system, state, t):
+        """Advance ``state`` (tuple of 5 arrays) from ``t``; returns (new state, dt, rates at t)."""
+        k1 = system.rates(state, t)
+        dt = system.choose_dt(k1)
+        k2 = system.rates(_axpy(state, k1, 0.5 * dt), t + 0.5 * dt)
+        k3 = system.rates(_axpy(state, k2, 0.5 * dt), t + 0.5 * dt)
+        k4 = system.rates(_axpy(state, k3, dt), t + dt)
+        w = dt / 6.0
+        new = tuple(
+            s + w * (getattr(k1, f) + 2.0 * getattr(k2, f) + 2.0 * getattr(k3, f) + getattr(k4, f))
+            for s, f in zip(state, ("dx", "dy", "du", "dv", "drho"))
+        )
+        return new, dt, k1
+
+    def extra_state(self) -> dict:
+        return {}
+
+    def restore(self, extra: dict) -> None:
+        pass
+
+
+class Verlet:
+    """Kick-drift-kick Stoermer-Verlet with a first-same-as-last acceleration."""
+
+    name = "verlet"
+    evaluations_per_step = 2
+    description = "2-stage kick-drift-kick Stoermer-Verlet (symplectic, FSAL)"
+
+    def __init__(self):
+        self._last = None
+
+    def step(self, system, state, t):
+        x, y, u, v, rho = state
+        if self._last is None:
+            self._last = system.rates(state, t)
+        a = self._last
+        dt = system.choose_dt(a)
+        uh = u + 0.5 * dt * a.du
+        vh = v + 0.5 * dt * a.dv
+        mid = system.rates((x, y, uh, vh, rho), t + 0.5 * dt)
+        x1 = x + dt * mid.dx
+        y1 = y + dt * mid.dy
+        rho1 = rho + dt * mid.drho
+        end = system.rates((x1, y1, uh, vh, rho1), t + dt)
+        self._last = end
+        return (x1, y1, uh + 0.5 * dt * end.du, vh + 0.5 * dt * end.dv, rho1), dt, a
+
+    def extra_state(self) -> dict:
+        if self._last is None:
+            return {}
+        return {f"verlet_{k}": np.array(val, copy=True) for k, val in self._last.as_dict().items()}
+
+    def restore(self, extra: dict) -> None:
+        keys = {k[len("verlet_"):]: val for k, val in extra.items() if k.startswith("verlet_")}
+        self._last = Rates.from_dict(keys) if keys else None
+
+
+INTEGRATORS = {cls.name: cls for cls in (RK4, Verlet)}
+"""Integrator registry: name -> class (``evaluations_per_step``, ``description``)."""

@@ -1,0 +1,60 @@
+"""Wendland C2 kernel in 2D (sph-method.md 2), as small inlined numba functions.
+
+W(r, h) = alpha (1 - q/2)^4 (2q + 1) for q = r/h <= 2, alpha = 7 / (4 pi h^2) (1/m^2);
+dW/dr = -(5 alpha / h) q (1 - q/2)^3 (1/m^3). The support radius is R = 2h.
+``grad_factor`` returns (dW/dr)/r so that grad_i W_ij = grad_factor * (r_i - r_j).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = ["wendland_alpha", "kernel_w", "kernel_dwdr", "grad_factor", "kernel_w_vec"]
+
+
+@njit(cache=True, inline="always")
+def wendland_alpha(h):
+    """Normalisation alpha_D = 7 / (4 pi h^2) (1/m^2)."""
+    return 7.0 / (4.0 * math.pi * h * h)
+
+
+@njit(cache=True, inline="always")
+def kernel_w(r, h):
+    """W(r, h) (1/m^2); zero beyond r = 2h."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    t2 = t * t
+    return 7.0 / (4.0 * math.pi * h * h) * t2 * t2 * (2.0 * q + 1.0)
+
+
+@njit(cache=True, inline="always")
+def kernel_dwdr(r, h):
+    """dW/dr (1/m^3); zero beyond r = 2h."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    return -35.0 / (4.0 * math.pi * h * h * h) * q * t * t * t
+
+
+@njit(cache=True, inline="always")
+def grad_factor(r, h):
+    """(dW/dr) / r (1/m^4), finite at r -> 0: -(35 / (4 pi h^4)) (1 - q/2)^3."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    return -35.0 / (4.0 * math.pi * h * h * h * h) * t * t * t
+
+
+@njit(cache=True)
+def kernel_w_vec(r, h):
+    """W for an array of distances (tests and probes)."""
+    out = r.copy()
+    for k in range(r.size):
+        out.flat[k] = kernel_w(r.flat[k], h)
+    return out

@@ -1,0 +1,40 @@
+"""The result of one right-hand-side evaluation: rates of the fluid particles and step-bound data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+__all__ = ["Rates"]
+
+
+@dataclass
+class Rates:
+    """dx, dy (m/s: u + du), du, dv (m/s^2), drho (kg/m^3/s) per fluid particle; ``lam`` (Marrone
+    lambda), ``surface`` (1 on the free surface), ``acc2`` (|a|^2) and ``numax`` (m^2/s) for the
+    time-step bounds."""
+
+    dx: np.ndarray
+    dy: np.ndarray
+    du: np.ndarray
+    dv: np.ndarray
+    drho: np.ndarray
+    lam: np.ndarray
+    surface: np.ndarray
+    acc2: np.ndarray
+    numax: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int) -> "Rates":
+        return cls(
+            dx=np.empty(n), dy=np.empty(n), du=np.empty(n), dv=np.empty(n), drho=np.empty(n),
+            lam=np.empty(n), surface=np.empty(n, np.int64), acc2=np.empty(n), numax=np.empty(n),
+        )
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Rates":
+        return cls(**{f.name: np.array(data[f.name], copy=True) for f in fields(cls)})

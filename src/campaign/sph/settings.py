@@ -1,0 +1,212 @@
+"""Every numerics knob of the SPH solver in one frozen, validated dataclass.
+
+``SPHSettings.preset("reference")`` is the reference study's delta-LES-SPH model (RK4, dynamic
+density diffusion, Smagorinsky LES with van Driest damping, particle shifting with the
+quasi-Lagrangian terms); ``preset("fast")`` is the cheap campaign model (a 2-stage symplectic
+integrator, constant delta = 0.1, no LES, Verlet-list reuse). ``to_dict``/``from_dict`` give the
+flat, JSON-able form the run records and the config validation use; unknown keys and bad values
+raise :class:`campaign.errors.InputError` naming the key, the value and what is allowed.
+Units: SI (m, s, kg); ratios are dimensionless. Constants and their sources: ../shared/sph-method.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+from campaign.errors import InputError
+from campaign.sph.integrators import INTEGRATORS
+
+__all__ = [
+    "SPHSettings",
+    "PRESETS",
+    "DENSITY_DIFFUSION",
+    "SHIFTING_LAWS",
+    "STARTUPS",
+    "DT_LENGTHS",
+    "INTEGRATORS",
+]
+
+DENSITY_DIFFUSION = {
+    "none": "no density diffusion",
+    "molteni": "Molteni-Colagrossi 2009: delta h c0 laplacian of rho (cheap, drifts from hydrostatics)",
+    "antuono": "Antuono 2010 delta-SPH: renormalised-gradient corrected flux, constant delta",
+    "les": "delta-LES-SPH: pairwise harmonic mean of (C_delta l)^2 |D| (space-time varying)",
+}
+"""Density diffusion variants (sph-method.md 4.2)."""
+
+SHIFTING_LAWS = {
+    "none": "particles move with the fluid velocity",
+    "sun2019": "Sun et al. 2019 shifting velocity with the free-surface projection (sph-method.md 5)",
+}
+
+STARTUPS = {
+    "tank_rest": "fluid at rest in the tank frame at t = 0 (the scene's ramp, if any, smooths the start)",
+    "lab_rest": "fluid at rest in the lab frame: relative velocity -x'(0) at t = 0",
+}
+"""Start-up choices; the scene's sway ramp (``ramp_periods``) applies on top of either."""
+
+DT_LENGTHS = {
+    "support": "time-step bounds written with the kernel support R = 2h (the reference study's form)",
+    "smoothing": "time-step bounds written with the smoothing length h",
+}
+
+
+@dataclass(frozen=True)
+class SPHSettings:
+    """Numerics of one SPH run (the physics of the problem lives in :class:`campaign.scene.Scene`).
+
+    resolution: N = fill depth / particle spacing dr (reference study: up to 200).
+    smoothing_ratio: h / dr; the Wendland C2 support radius is R = 2h.
+    density: reference density rho0 (kg/m^3); viscosity: kinematic nu (m^2/s).
+    sound_speed: c0 (m/s); 0 picks c0 = sound_speed_factor * max(velocity_scale, sqrt(g h)).
+    velocity_scale: a-priori maximum fluid speed U_max (m/s): c0 rule, shifting coefficient and clip.
+    integrator: a key of INTEGRATORS. density_diffusion: a key of DENSITY_DIFFUSION, with
+    ``delta`` (constant variants) and ``c_delta`` (dynamic variant).
+    les / smagorinsky / van_driest / van_driest_a: Smagorinsky sub-grid viscosity nu_T = (Cs l f_vD)^2 |D|.
+    filter_length_ratio: LES filter length l in kernel supports R.
+    artificial_viscosity: alpha of the Monaghan-type viscosity rho0 alpha h c0 (0: off).
+    tensile_correction: Sun 2018 switch p_j - p_i where p_i < 0.
+    shifting / shifting_rt / shifting_nt / shifting_clip: shifting law, its anti-clustering
+    coefficient and exponent, and the clip of |du| in units of U_max.
+    quasi_lagrangian: keep the shifting (ALE) terms in continuity and momentum.
+    free_surface_projection: project the shifting on the free surface (sph-method.md 5.2).
+    cfl_acoustic / cfl_force / cfl_viscous with dt_length: dt = min(Ca l/c0, Cf sqrt(l/|a|), Cv l^2/nu).
+    neighbour_skin: Verlet skin in units of R (0: the cell lists are rebuilt at every evaluation).
+    startup: a key of STARTUPS. probe_threshold: colour level of the free surface;
+    probe_step: vertical sampling step of the probes in units of dr.
+    compressibility_margin: the run fails when 10 max(|u|, sqrt(p/rho0)) exceeds this times c0.
+    min_dt_ratio: the run fails when the bound on dt falls below this times h / c0.
+    """
+
+    resolution: int = 40
+    smoothing_ratio: float = 2.0
+    density: float = 1000.0
+    viscosity: float = 1.0e-6
+    sound_speed: float = 0.0
+    sound_speed_factor: float = 10.0
+    velocity_scale: float = 2.0
+    integrator: str = "rk4"
+    density_diffusion: str = "les"
+    delta: float = 0.1
+    c_delta: float = 6.0
+    les: bool = True
+    smagorinsky: float = 0.18
+    van_driest: bool = True
+    van_driest_a: float = 26.0
+    filter_length_ratio: float = 1.0
+    artificial_viscosity: float = 0.0
+    tensile_correction: bool = False
+    shifting: str = "sun2019"
+    shifting_rt: float = 0.2
+    shifting_nt: int = 4
+    shifting_clip: float = 0.5
+    quasi_lagrangian: bool = True
+    free_surface_projection: bool = True
+    cfl_acoustic: float = 0.6
+    cfl_force: float = 0.3
+    cfl_viscous: float = 0.031
+    dt_length: str = "support"
+    neighbour_skin: float = 0.0
+    startup: str = "tank_rest"
+    probe_threshold: float = 0.5
+    probe_step: float = 0.25
+    compressibility_margin: float = 1.5
+    min_dt_ratio: float = 0.05
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            kind = f.type
+            if kind == "bool" and not isinstance(value, bool):
+                raise InputError(f"sph.{f.name}", value, "must be true or false")
+            if kind == "int" and (isinstance(value, bool) or not isinstance(value, int)):
+                raise InputError(f"sph.{f.name}", value, "must be an integer")
+            if kind == "float":
+                if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                    raise InputError(f"sph.{f.name}", value, "must be a finite number")
+                object.__setattr__(self, f.name, float(value))
+            if kind == "str" and not isinstance(value, str):
+                raise InputError(f"sph.{f.name}", value, "must be a string")
+        choices = {
+            "integrator": INTEGRATORS,
+            "density_diffusion": DENSITY_DIFFUSION,
+            "shifting": SHIFTING_LAWS,
+            "startup": STARTUPS,
+            "dt_length": DT_LENGTHS,
+        }
+        for name, registry in choices.items():
+            if getattr(self, name) not in registry:
+                raise InputError(f"sph.{name}", getattr(self, name), f"one of {', '.join(sorted(registry))}")
+        ranges = {
+            "resolution": (4, 2000, "an integer 4 ... 2000 (fill depth / dr)"),
+            "smoothing_ratio": (1.0, 4.0, "1 <= h/dr <= 4"),
+            "density": (1e-3, 1e5, "> 0 kg/m^3"),
+            "viscosity": (0.0, 1.0, "0 <= nu <= 1 m^2/s"),
+            "sound_speed": (0.0, 1e4, "0 (from the weakly compressible rule) or c0 > 0 m/s"),
+            "sound_speed_factor": (1.0, 100.0, "1 ... 100"),
+            "velocity_scale": (1e-3, 100.0, "> 0 m/s"),
+            "delta": (0.0, 1.0, "0 <= delta <= 1"),
+            "c_delta": (0.0, 100.0, "0 <= C_delta <= 100"),
+            "smagorinsky": (0.0, 1.0, "0 <= Cs <= 1"),
+            "van_driest_a": (1.0, 1000.0, "A+ > 0"),
+            "filter_length_ratio": (0.1, 10.0, "0.1 ... 10 kernel supports"),
+            "artificial_viscosity": (0.0, 1.0, "0 <= alpha <= 1"),
+            "shifting_rt": (0.0, 10.0, "0 ... 10"),
+            "shifting_nt": (1, 16, "an integer 1 ... 16"),
+            "shifting_clip": (0.0, 10.0, "0 ... 10 (units of U_max)"),
+            "cfl_acoustic": (1e-4, 10.0, "> 0"),
+            "cfl_force": (1e-4, 10.0, "> 0"),
+            "cfl_viscous": (1e-4, 10.0, "> 0"),
+            "neighbour_skin": (0.0, 1.0, "0 <= skin <= 1 (units of R)"),
+            "probe_threshold": (0.05, 0.95, "0.05 ... 0.95"),
+            "probe_step": (0.01, 1.0, "0.01 ... 1 (units of dr)"),
+            "compressibility_margin": (1.0, 100.0, ">= 1"),
+            "min_dt_ratio": (0.0, 1.0, "0 ... 1 (units of h/c0)"),
+        }
+        for name, (lo, hi, allowed) in ranges.items():
+            value = getattr(self, name)
+            if not lo <= value <= hi:
+                raise InputError(f"sph.{name}", value, allowed)
+        if 0.0 < self.sound_speed < 1e-3:
+            raise InputError("sph.sound_speed", self.sound_speed, allowed="0 or c0 >= 1e-3 m/s")
+
+    @classmethod
+    def preset(cls, name: str, resolution: int = 40, **overrides) -> "SPHSettings":
+        """Named preset ("reference" or "fast") at ``resolution``, with optional field overrides."""
+        if name not in PRESETS:
+            raise InputError("sph.preset", name, f"one of {', '.join(sorted(PRESETS))}")
+        return cls.from_dict({**PRESETS[name], "resolution": resolution, **overrides})
+
+    def to_dict(self) -> dict:
+        """Flat dict of every field (str, int, float, bool), for run records."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "SPHSettings":
+        """Settings from a (partial) dict; missing keys take the defaults, unknown keys raise."""
+        if not isinstance(data, dict):
+            raise InputError("sph", data, "must be a mapping of setting names to values")
+        known = {f.name for f in fields(cls)}
+        for key in data:
+            if key not in known:
+                raise InputError(f"sph.{key}", data[key], f"unknown setting; known: {', '.join(sorted(known))}")
+        return cls(**data)
+
+    def replace(self, **changes) -> "SPHSettings":
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+PRESETS = {
+    "reference": {},
+    "fast": {
+        "integrator": "verlet",
+        "density_diffusion": "antuono",
+        "les": False,
+        "van_driest": False,
+        "cfl_acoustic": 0.4,
+        "neighbour_skin": 0.15,
+    },
+}
+"""Named presets: field values that differ from the defaults (the defaults are the reference)."""

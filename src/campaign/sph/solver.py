@@ -1,0 +1,305 @@
+"""The SPH run: initial lattice, time loop, probes, diagnostics, failure checks, save/restore.
+
+``Simulation(scene, settings, output_interval)`` builds the hydrostatic lattice and ``advance``
+steps it to a given time; probes are sampled every ``output_interval`` s from t = 0 (the step is
+shortened to land on each sample time, so samples do not depend on dt). ``get_state`` returns
+everything needed to continue bit for bit (``Simulation.from_state``); results do not depend on
+the number of threads (every sweep writes per particle, no parallel reductions). No file I/O here.
+Any failure raises campaign.errors.SolverDivergence; the series up to the failure stay readable.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from campaign.errors import InputError, SolverDivergence
+from campaign.scene import Scene
+from campaign.sph.checks import REASONS, scan_state
+from campaign.sph.integrators import INTEGRATORS
+from campaign.sph.model import Model
+from campaign.sph.neighbours import NeighbourLists
+from campaign.sph.probes import surface_heights
+from campaign.sph.rates import Rates
+from campaign.sph.settings import SPHSettings
+from campaign.sph.state import ParticleState, lattice
+from campaign.sph.sweeps import evaluate
+from campaign.sph.terms.forcing import BodyForce
+from campaign.sph.timestep import TimeStepBound, time_step_bound
+from campaign.sph.walls import fill_extended
+
+__all__ = ["Simulation", "simulate", "SPHResult"]
+
+log = logging.getLogger(__name__)
+
+STATE_FORMAT = 1
+PROGRESS_EVERY = 20
+"""Steps between two progress callbacks."""
+
+DIAGNOSTICS = (
+    "time", "dt", "dt_acoustic", "dt_force", "dt_viscous", "max_density_deviation", "max_speed",
+    "kinetic_energy", "potential_energy", "volume", "free_surface_particles", "ghost_particles",
+    "neighbours_per_particle", "evaluations", "neighbour_builds",
+)
+"""Keys of ``Simulation.diagnostics()``, sampled with the probes."""
+
+
+class _System:
+    """Right-hand side and step choice of one run (what the integrators call)."""
+
+    def __init__(self, sim: "Simulation"):
+        self.sim = sim
+        m = sim.model
+        self.nlist = NeighbourLists(m.length, m.height, m.support, sim.settings.neighbour_skin * m.support)
+        self.evaluations = 0
+        self.cap = math.inf
+        self.bound: TimeStepBound | None = None
+        self.last_rates: Rates | None = None
+
+    def rates(self, state, t: float) -> Rates:
+        x, y, u, v, rho = state
+        self.nlist.update(x, y)
+        fx, fy = self.sim.force(t)
+        out = Rates.empty(x.size)
+        nl = self.nlist
+        m = self.sim.model
+        evaluate(x, y, u, v, rho, self.sim.mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy, m.prm, m.sw,
+                 out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax)
+        self.evaluations += 1
+        self.last_rates = out
+        return out
+
+    def choose_dt(self, rates: Rates) -> float:
+        s = self.sim.settings
+        m = self.sim.model
+        speed = math.sqrt(float(np.max(rates.dx**2 + rates.dy**2)))
+        bound = time_step_bound(m.dt_length, m.sound_speed, speed, math.sqrt(float(rates.acc2.max())),
+                                float(rates.numax.max()), s.cfl_acoustic, s.cfl_force, s.cfl_viscous)
+        self.bound = bound
+        dt = bound.dt
+        floor = s.min_dt_ratio * m.h / m.sound_speed
+        if not math.isfinite(dt) or dt < floor:
+            i = int(np.argmax(rates.acc2))
+            raise SolverDivergence(f"time step {dt:.3g} s below {s.min_dt_ratio} h/c0 = {floor:.3g} s "
+                                   f"(limited by the {bound.limiting} bound)", self.sim.time, self.sim.steps, i)
+        cap = self.cap
+        if dt >= cap:
+            return cap
+        if dt > 0.5 * cap:
+            return 0.5 * cap
+        return dt
+
+
+class Simulation:
+    """One SPH run of ``scene`` with ``settings``, probes sampled every ``output_interval`` s.
+
+    Keyword-only extras: ``tank_acceleration(t)`` (m/s^2) replaces the scene's sway acceleration
+    (steady lateral acceleration checks); ``initial_elevation(x)`` (m) perturbs the initial still
+    surface (standing-wave checks).
+    """
+
+    def __init__(self, scene: Scene, settings: SPHSettings, output_interval: float, *,
+                 tank_acceleration: Callable[[float], float] | None = None,
+                 initial_elevation: Callable[[np.ndarray], np.ndarray] | None = None):
+        if not (isinstance(output_interval, (int, float)) and math.isfinite(output_interval) and output_interval > 0):
+            raise InputError("output_interval", output_interval, "must be a finite number of seconds > 0")
+        if not isinstance(settings, SPHSettings):
+            raise InputError("settings", settings, "must be a campaign.sph.SPHSettings")
+        self.scene = scene
+        self.settings = settings
+        self.output_interval = float(output_interval)
+        self.model = Model.build(scene, settings)
+        self.force = BodyForce(scene, tank_acceleration)
+        velocity = -float(scene.sway.velocity(0.0, scene.tank.length)) if settings.startup == "lab_rest" else 0.0
+        st = lattice(self.model, settings.density, initial_elevation, velocity)
+        self.mass = st.mass
+        self._state = (st.x, st.y, st.u, st.v, st.rho)
+        self.time = 0.0
+        self.steps = 0
+        self._n_out = 0
+        self._series_t: list[float] = []
+        self._series_eta: list[np.ndarray] = []
+        self._diag: dict[str, list] = {k: [] for k in DIAGNOSTICS}
+        self._system = _System(self)
+        self.integrator = INTEGRATORS[settings.integrator]()
+        self._last_dt = 0.0
+        self._sample()
+
+    # ----------------------------------------------------------------- public API
+    @property
+    def n_fluid(self) -> int:
+        return int(self.mass.size)
+
+    @property
+    def n_ghosts(self) -> int:
+        nl = self._system.nlist
+        return nl.n_ghosts if nl.x_built is not None else 0
+
+    @property
+    def evaluations(self) -> int:
+        """Right-hand-side evaluations so far (this object's, not counting a restored past)."""
+        return self._system.evaluations
+
+    def advance(self, t_end: float, progress: Callable[["Simulation"], None] | None = None) -> None:
+        """Step until ``time == t_end`` (s), sampling the probes on the output grid on the way."""
+        if not (math.isfinite(t_end)):
+            raise InputError("t_end", t_end, "must be a finite time in s")
+        while self.time < t_end - 1e-12 * max(1.0, t_end):
+            next_out = (self._n_out + 1) * self.output_interval
+            target = min(next_out, t_end)
+            self._system.cap = target - self.time
+            new, dt, _ = self.integrator.step(self._system, self._state, self.time)
+            landed = dt == self._system.cap
+            self._state = new
+            self.time = target if landed else self.time + dt
+            self.steps += 1
+            self._last_dt = dt
+            self._check()
+            if landed and target == next_out:
+                self._n_out += 1
+                self._sample()
+            if progress is not None and self.steps % PROGRESS_EVERY == 0:
+                progress(self)
+        if progress is not None:
+            progress(self)
+
+    def series(self) -> tuple[np.ndarray, np.ndarray]:
+        """(time (nt,) in s, eta (n_probes, nt)) sampled every output_interval from t = 0."""
+        t = np.array(self._series_t)
+        eta = np.array(self._series_eta).T.reshape(len(self.scene.probes), len(t))
+        return t, eta
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        """Run diagnostics on the probe time axis (``time``): see DIAGNOSTICS for the keys."""
+        return {k: np.array(v) for k, v in self._diag.items()}
+
+    def particles(self) -> dict[str, np.ndarray]:
+        """Fluid particles now: x, y (m), u, v (m/s, tank frame), p (Pa), rho (kg/m^3), mass (kg/m)."""
+        x, y, u, v, rho = self._state
+        c2 = self.model.sound_speed**2
+        return {"x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(),
+                "p": c2 * (rho - self.settings.density), "rho": rho.copy(), "mass": self.mass.copy()}
+
+    def get_state(self) -> dict:
+        """Everything needed to continue bit for bit (arrays, floats and ints only)."""
+        x, y, u, v, rho = self._state
+        nl = self._system.nlist
+        t, eta = self.series()
+        state = {
+            "format": STATE_FORMAT, "time": self.time, "steps": self.steps, "n_out": self._n_out,
+            "last_dt": self._last_dt,
+            "x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "mass": self.mass.copy(),
+            "series_time": t, "series_eta": eta,
+            "x_built": (nl.x_built if nl.x_built is not None else np.empty(0)).copy(),
+            "y_built": (nl.y_built if nl.y_built is not None else np.empty(0)).copy(),
+        }
+        for k, vals in self._diag.items():
+            state[f"diag_{k}"] = np.array(vals)
+        state.update(self.integrator.extra_state())
+        return state
+
+    @classmethod
+    def from_state(cls, scene: Scene, settings: SPHSettings, output_interval: float, state: dict, **kwargs) -> "Simulation":
+        """A Simulation continuing ``state`` (from get_state of a run with the same inputs)."""
+        sim = cls(scene, settings, output_interval, **kwargs)
+        if state.get("format") != STATE_FORMAT or np.asarray(state["x"]).size != sim.n_fluid:
+            raise InputError("state", "(sph state)", f"a get_state() dict of format {STATE_FORMAT} with "
+                             f"{sim.n_fluid} particles (same scene and resolution)")
+        sim._state = tuple(np.array(state[k], dtype=float, copy=True) for k in ("x", "y", "u", "v", "rho"))
+        sim.mass = np.array(state["mass"], dtype=float, copy=True)
+        sim.time = float(state["time"])
+        sim.steps = int(state["steps"])
+        sim._n_out = int(state["n_out"])
+        sim._last_dt = float(state["last_dt"])
+        eta = np.asarray(state["series_eta"])
+        sim._series_t = [float(v) for v in state["series_time"]]
+        sim._series_eta = [eta[:, k].copy() for k in range(eta.shape[1])]
+        sim._diag = {k: list(np.asarray(state[f"diag_{k}"])) for k in DIAGNOSTICS}
+        if np.asarray(state["x_built"]).size:
+            sim._system.nlist.rebuild(np.array(state["x_built"], dtype=float), np.array(state["y_built"], dtype=float))
+        sim.integrator.restore(state)
+        return sim
+
+    # ----------------------------------------------------------------- internals
+    def _extended(self):
+        """Fluid-then-ghost positions and volumes at the current time (for the probes)."""
+        x, y, u, v, rho = self._state
+        nl = self._system.nlist
+        nl.update(x, y)
+        nt = x.size + nl.n_ghosts
+        arrays = [np.empty(nt) for _ in range(9)]
+        fx, fy = self.force(self.time)
+        m = self.model
+        fill_extended(x, y, u, v, rho, self.mass, nl.parent, nl.mx, nl.my, m.length, m.height, fx, fy,
+                      m.sound_speed, self.settings.density, *arrays)
+        return arrays[0], arrays[1], arrays[8]
+
+    def _sample(self) -> None:
+        X, Y, VOL = self._extended()
+        m = self.model
+        ys = surface_heights(self.scene.probe_positions, X, Y, VOL, m.h, self.settings.probe_threshold,
+                             self.settings.probe_step * m.dr, 1e-6 * m.dr)
+        self._series_t.append(self.time)
+        self._series_eta.append((ys - m.fill_depth) / m.length)
+        x, y, u, v, rho = self._state
+        rho0 = self.settings.density
+        b = self._system.bound
+        r = self._system.last_rates
+        nl = self._system.nlist
+        values = {
+            "time": self.time, "dt": self._last_dt,
+            "dt_acoustic": b.acoustic if b else math.nan, "dt_force": b.force if b else math.nan,
+            "dt_viscous": b.viscous if b else math.nan,
+            "max_density_deviation": float(np.max(np.abs(rho / rho0 - 1.0))),
+            "max_speed": float(np.sqrt(np.max(u * u + v * v))),
+            "kinetic_energy": float(0.5 * np.sum(self.mass * (u * u + v * v))),
+            "potential_energy": float(self.scene.gravity * np.sum(self.mass * y)),
+            "volume": float(np.sum(self.mass / rho)),
+            "free_surface_particles": int(r.surface.sum()) if r is not None else -1,
+            "ghost_particles": nl.n_ghosts,
+            "neighbours_per_particle": nl.n_candidates / max(self.n_fluid, 1),
+            "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
+        }
+        for k in DIAGNOSTICS:
+            self._diag[k].append(values[k])
+
+    def _check(self) -> None:
+        x, y, u, v, rho = self._state
+        m = self.model
+        s = self.settings
+        code, i, umax, _ = scan_state(x, y, u, v, rho, m.length, m.height, s.density)
+        if code:
+            raise SolverDivergence(REASONS[code], self.time, self.steps, int(i))
+        pmax = m.sound_speed**2 * (float(rho.max()) - s.density)
+        need = s.sound_speed_factor * max(umax, math.sqrt(max(pmax, 0.0) / s.density))
+        if need > s.compressibility_margin * m.sound_speed:
+            i = int(np.argmax(np.maximum(u * u + v * v, (m.sound_speed**2 * (rho - s.density)) / s.density)))
+            raise SolverDivergence(
+                f"weakly compressible rule broken: {s.sound_speed_factor:g} max(|u|, sqrt(p/rho0)) = {need:.3g} m/s "
+                f"> {s.compressibility_margin:g} c0 = {s.compressibility_margin * m.sound_speed:.3g} m/s",
+                self.time, self.steps, i)
+
+
+class SPHResult:
+    """Probe series and diagnostics of a finished run (in memory)."""
+
+    def __init__(self, sim: Simulation):
+        self.time, self.eta = sim.series()
+        self.diagnostics = sim.diagnostics()
+        self.settings = sim.settings.to_dict()
+        self.sound_speed = sim.model.sound_speed
+        self.n_fluid = sim.n_fluid
+        self.steps = sim.steps
+
+
+def simulate(scene: Scene, settings: SPHSettings, duration: float, output_interval: float,
+             progress: Callable[[Simulation], None] | None = None) -> SPHResult:
+    """Run ``scene`` for ``duration`` s and return the series (raises SolverDivergence on failure)."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise InputError("duration", duration, "must be a finite number of seconds > 0")
+    sim = Simulation(scene, settings, output_interval)
+    sim.advance(float(duration), progress)
+    return SPHResult(sim)

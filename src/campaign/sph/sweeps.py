@@ -1,0 +1,280 @@
+"""One right-hand-side evaluation of delta-LES-SPH: two fused neighbour sweeps (sph-method.md 13).
+
+Sweep 1 (per fluid particle, over its candidates within R): renormalisation matrix M, kernel
+gradient sum, raw density and (no-slip) velocity gradients and the shifting sum; then, still per
+particle, L = M^-1, lambda, the normal, the scan test where lambda is ambiguous, |D|, nu_T
+(Smagorinsky + van Driest), nu_delta and the shifting velocity with its free-surface rule.
+Ghosts then take their parents' mirrored values. Sweep 2 sums the rates: continuity (+QL terms,
++density diffusion) and momentum (pressure, viscous, QL terms) plus the body force.
+
+Numerical parameters travel in two arrays, ``prm`` (floats) and ``sw`` (switches), indexed by the
+constants below (compile-time constants for numba); ``campaign.sph.model`` packs them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from campaign.sph.freesurface import LAMBDA_INTERIOR, LAMBDA_SURFACE, inverse_2x2, min_eigenvalue_sym, scan_covers
+from campaign.sph.kernels import grad_factor, kernel_w
+from campaign.sph.terms.continuity import (
+    diffusion_antuono_pair,
+    diffusion_molteni_pair,
+    harmonic_mean,
+    mass_pair,
+    ql_mass_pair,
+)
+from campaign.sph.terms.les import eddy_viscosity, strain_rate_norm, van_driest
+from campaign.sph.terms.momentum import VISCOUS_K, pressure_pair, ql_momentum_pair, viscous_pair
+from campaign.sph.terms.shifting import shift_rule, shift_weight
+from campaign.sph.walls import fill_extended
+
+__all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES"]
+
+# float parameters
+P_H, P_R, P_RHO0, P_C0, P_NU, P_DELTA, P_CDELTA, P_CS, P_VDA, P_FILTER = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
+P_ALPHA, P_RT, P_WDR, P_CSH, P_CLIP, P_LENGTH, P_HEIGHT, P_HS = 10, 11, 12, 13, 14, 15, 16, 17
+N_PRM = 18
+# switches
+S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT = 0, 1, 2, 3, 4, 5, 6, 7
+N_SW = 8
+
+DIFFUSION_CODES = {"none": 0, "molteni": 1, "antuono": 2, "les": 3}
+
+
+@njit(cache=True, inline="always")
+def _wall_distance(x, y, u, v, length, height):
+    """Distance to the nearest wall (m) and the velocity component tangential to it (m/s)."""
+    d = x
+    ut = v
+    if length - x < d:
+        d = length - x
+    if y < d:
+        d = y
+        ut = u
+    if height - y < d:
+        d = height - y
+        ut = u
+    return max(d, 0.0), ut
+
+
+@njit(cache=True, parallel=True)
+def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
+             out_x, out_y, out_u, out_v, out_rho, lam, surface, acc2, numax):
+    """Rates (dx/dt, dy/dt, du/dt, dv/dt, drho/dt) of the fluid particles into the ``out_*`` arrays.
+
+    Also fills ``lam`` (Marrone lambda), ``surface`` (1 on the free surface), ``acc2`` (|a|^2) and
+    ``numax`` (largest diffusivity of the particle, m^2/s) for the time-step bounds.
+    ``fx, fy``: body force at the evaluation time (m/s^2).
+    """
+    n = x.size
+    nt = n + parent.size
+    h = prm[P_H]
+    r2max = prm[P_R] * prm[P_R]
+    rho0 = prm[P_RHO0]
+    c0 = prm[P_C0]
+    nu = prm[P_NU]
+    length = prm[P_LENGTH]
+    height = prm[P_HEIGHT]
+    hs = prm[P_HS]
+    filt = prm[P_FILTER]
+    diff = sw[S_DIFF]
+    les = sw[S_LES] != 0
+    shifting = sw[S_SHIFT] != 0
+    ql = sw[S_QL] != 0
+    need_grad_u = les or diff == 3
+    X = np.empty(nt)
+    Y = np.empty(nt)
+    U = np.empty(nt)
+    V = np.empty(nt)
+    UN = np.empty(nt)
+    VN = np.empty(nt)
+    RHO = np.empty(nt)
+    P = np.empty(nt)
+    VOL = np.empty(nt)
+    GRX = np.zeros(nt)
+    GRY = np.zeros(nt)
+    NUT = np.zeros(nt)
+    NUD = np.zeros(nt)
+    DUX = np.zeros(nt)
+    DUY = np.zeros(nt)
+    fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy, c0, rho0,
+                  X, Y, U, V, UN, VN, RHO, P, VOL)
+
+    # ---- sweep 1: first-order quantities, free surface, shifting
+    for i in prange(n):
+        xi = X[i]
+        yi = Y[i]
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        sx = 0.0
+        sy = 0.0
+        rgx = 0.0
+        rgy = 0.0
+        gxx = 0.0
+        gxy = 0.0
+        gyx = 0.0
+        gyy = 0.0
+        shx = 0.0
+        shy = 0.0
+        for q in range(start[i], start[i + 1]):
+            j = nbr[q]
+            dx = X[j] - xi
+            dy = Y[j] - yi
+            r2 = dx * dx + dy * dy
+            if r2 >= r2max:
+                continue
+            r = math.sqrt(r2)
+            f = grad_factor(r, h)
+            vj = VOL[j]
+            gx = -f * dx * vj
+            gy = -f * dy * vj
+            mxx += dx * gx
+            mxy += dx * gy
+            myy += dy * gy
+            sx += gx
+            sy += gy
+            drho = RHO[j] - RHO[i]
+            rgx += drho * gx
+            rgy += drho * gy
+            if need_grad_u:
+                du = UN[j] - U[i]
+                dv = VN[j] - V[i]
+                gxx += du * gx
+                gxy += du * gy
+                gyx += dv * gx
+                gyy += dv * gy
+            if shifting:
+                wt = shift_weight(kernel_w(r, h), prm[P_WDR], prm[P_RT], sw[S_NT])
+                shx += wt * gx
+                shy += wt * gy
+        lxx, lxy, lyx, lyy = inverse_2x2(mxx, mxy, mxy, myy)
+        lmin = min_eigenvalue_sym(mxx, mxy, myy)
+        lam[i] = lmin
+        nx = -(lxx * sx + lxy * sy)
+        ny = -(lyx * sx + lyy * sy)
+        nn = math.sqrt(nx * nx + ny * ny)
+        if nn > 0.0:
+            nx /= nn
+            ny /= nn
+        GRX[i] = lxx * rgx + lxy * rgy
+        GRY[i] = lyx * rgx + lyy * rgy
+        if need_grad_u:
+            dnorm = strain_rate_norm(gxx * lxx + gxy * lxy, gxx * lyx + gxy * lyy,
+                                     gyx * lxx + gyy * lxy, gyx * lyx + gyy * lyy)
+            if les:
+                damp = 1.0
+                if sw[S_VD] != 0:
+                    yw, ut = _wall_distance(xi, yi, U[i], V[i], length, height)
+                    damp = van_driest(yw, ut, nu, prm[P_VDA])
+                NUT[i] = eddy_viscosity(prm[P_CS], filt, damp, dnorm)
+            if diff == 3:
+                NUD[i] = eddy_viscosity(prm[P_CDELTA], filt, 1.0, dnorm)
+        fs = 0
+        if lmin <= LAMBDA_SURFACE:
+            fs = 1
+        elif lmin <= LAMBDA_INTERIOR:
+            fs = 1
+            for q in range(start[i], start[i + 1]):
+                j = nbr[q]
+                dx = X[j] - xi
+                dy = Y[j] - yi
+                if dx * dx + dy * dy < r2max and scan_covers(dx, dy, nx, ny, hs):
+                    fs = 0
+                    break
+        surface[i] = fs
+        if shifting:
+            DUX[i], DUY[i] = shift_rule(-prm[P_CSH] * shx, -prm[P_CSH] * shy, prm[P_CLIP], lmin,
+                                        fs == 1, nx, ny, sw[S_FSP] != 0)
+
+    # ---- ghosts take their parents' first-order fields
+    inv_c2 = 1.0 / (c0 * c0)
+    for k in prange(parent.size):
+        p = parent[k]
+        g = n + k
+        sgx = -1.0 if mx[k] != 0 else 1.0
+        sgy = -1.0 if my[k] != 0 else 1.0
+        GRX[g] = sgx * GRX[p] + (1.0 - sgx) * RHO[p] * fx * inv_c2
+        GRY[g] = sgy * GRY[p] + (1.0 - sgy) * RHO[p] * fy * inv_c2
+        NUT[g] = NUT[p]
+        NUD[g] = NUD[p]
+        DUX[g] = sgx * DUX[p]
+        DUY[g] = sgy * DUY[p]
+
+    # ---- sweep 2: rates
+    mu = rho0 * nu
+    kart = rho0 * prm[P_ALPHA] * h * c0
+    dhc = prm[P_DELTA] * h * c0
+    tic = sw[S_TIC] != 0
+    for i in prange(n):
+        xi = X[i]
+        yi = Y[i]
+        rhoi = RHO[i]
+        pi_ = P[i]
+        ui = U[i]
+        vi = V[i]
+        duxi = DUX[i]
+        duyi = DUY[i]
+        uhi = ui + duxi
+        vhi = vi + duyi
+        cont = 0.0
+        dif = 0.0
+        apx = 0.0
+        apy = 0.0
+        avx = 0.0
+        avy = 0.0
+        aqx = 0.0
+        aqy = 0.0
+        for q in range(start[i], start[i + 1]):
+            j = nbr[q]
+            dx = X[j] - xi
+            dy = Y[j] - yi
+            r2 = dx * dx + dy * dy
+            if r2 >= r2max:
+                continue
+            r = math.sqrt(r2)
+            f = grad_factor(r, h)
+            vj = VOL[j]
+            gx = -f * dx
+            gy = -f * dy
+            cont += mass_pair(rhoi, U[j] + DUX[j] - uhi, V[j] + DUY[j] - vhi, gx, gy, vj)
+            if ql:
+                cont += ql_mass_pair(rhoi, RHO[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
+                qx, qy = ql_momentum_pair(ui, vi, U[j], V[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
+                aqx += qx
+                aqy += qy
+            if diff == 1:
+                dif += dhc * diffusion_molteni_pair(rhoi, RHO[j], f, vj)
+            elif diff == 2:
+                dif += dhc * diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
+            elif diff == 3:
+                dij = harmonic_mean(NUD[i], NUD[j])
+                if dij > 0.0:
+                    dif += dij * diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
+            fp = pressure_pair(pi_, P[j], tic) * vj
+            apx -= fp * gx
+            apy -= fp * gy
+            kmu = VISCOUS_K * (mu + 0.5 * rho0 * (NUT[i] + NUT[j])) + kart
+            pv = viscous_pair(kmu, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
+            avx += pv * gx
+            avy += pv * gy
+        out_x[i] = uhi
+        out_y[i] = vhi
+        out_rho[i] = cont + dif
+        ax = (apx + avx + rho0 * aqx) / rhoi + fx
+        ay = (apy + avy + rho0 * aqy) / rhoi + fy
+        out_u[i] = ax
+        out_v[i] = ay
+        acc2[i] = ax * ax + ay * ay
+        nmax = nu + NUT[i]
+        if diff == 3 and NUD[i] > nmax:
+            nmax = NUD[i]
+        if (diff == 1 or diff == 2) and dhc > nmax:
+            nmax = dhc
+        if kart / (VISCOUS_K * rho0) > nmax:
+            nmax = kart / (VISCOUS_K * rho0)
+        numax[i] = nmax

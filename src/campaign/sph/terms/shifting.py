@@ -1,0 +1,38 @@
+"""Particle shifting (sph-method.md 5): Sun et al. 2019 law with the free-surface rule.
+
+du_i = -C_sh sum [1 + R_t (W_ij / W(dr))^n_t] grad_i W V_j, C_sh = 2h U_max (m^2/s), clipped to
+|du| <= clip U_max. Free surface (Marrone lambda, flag from the scan test): lambda < 0.4 -> du = 0;
+0.4 <= lambda <= 0.75 or flagged -> tangential part only (I - n n) du; otherwise unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = ["shift_weight", "shift_rule"]
+
+
+@njit(cache=True, inline="always")
+def shift_weight(w_ij, w_dr, rt, nt):
+    """1 + R_t (W_ij / W(dr))^n_t: the anti-clustering weight of one pair."""
+    return 1.0 + rt * (w_ij / w_dr) ** nt
+
+
+@njit(cache=True, inline="always")
+def shift_rule(dux, duy, clip_speed, lam, free_surface, nx, ny, project):
+    """Clip, then apply the free-surface rule; returns the shifting velocity (m/s)."""
+    mag = math.sqrt(dux * dux + duy * duy)
+    if mag > clip_speed and mag > 0.0:
+        s = clip_speed / mag
+        dux *= s
+        duy *= s
+    if not project:
+        return dux, duy
+    if lam < 0.4:
+        return 0.0, 0.0
+    if lam <= 0.75 or free_surface:
+        dn = dux * nx + duy * ny
+        return dux - dn * nx, duy - dn * ny
+    return dux, duy

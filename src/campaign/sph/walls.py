@@ -1,0 +1,112 @@
+"""Mirror ghost particles for the rectangular tank (sph-method.md 7.1).
+
+Walls at x = 0 (left), x = L (right), y = 0 (bottom) and y = H (roof), at rest in the tank frame.
+Every fluid particle within ``reach`` of a wall gets its mirror image across that wall, and across
+both walls near a corner (three ghosts there). A ghost is described by its parent index and its
+mirror codes (mx: 0 none, 1 left, 2 right; my: 0 none, 1 bottom, 2 roof); its fields follow from
+the parent's at every evaluation: position mirrored; free-slip velocity (normal component reversed)
+for divergence, diffusion, shifting and free-surface detection; no-slip velocity -u for viscosity
+and the velocity gradient; pressure corrected by the body force (terms.forcing.ghost_pressure),
+density from the equation of state, the parent's mass. The ghost set is rebuilt with the neighbour
+lists (a Verlet skin is added to ``reach``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from campaign.sph.terms.forcing import ghost_pressure
+
+__all__ = ["build_ghosts", "ghost_position", "fill_extended"]
+
+
+@njit(cache=True)
+def build_ghosts(x, y, length, height, reach):
+    """Ghost list (parent int64, mx int8, my int8) for the fluid positions ``x, y`` (m)."""
+    n = x.size
+    count = 0
+    for i in range(n):
+        nxm = (1 if x[i] < reach else 0) + (1 if x[i] > length - reach else 0)
+        nym = (1 if y[i] < reach else 0) + (1 if y[i] > height - reach else 0)
+        count += nxm + nym + nxm * nym
+    parent = np.empty(count, np.int64)
+    mx = np.empty(count, np.int8)
+    my = np.empty(count, np.int8)
+    k = 0
+    for i in range(n):
+        xs = (1, 2)
+        for cx in xs:
+            near_x = (cx == 1 and x[i] < reach) or (cx == 2 and x[i] > length - reach)
+            if near_x:
+                parent[k] = i
+                mx[k] = cx
+                my[k] = 0
+                k += 1
+        for cy in xs:
+            near_y = (cy == 1 and y[i] < reach) or (cy == 2 and y[i] > height - reach)
+            if near_y:
+                parent[k] = i
+                mx[k] = 0
+                my[k] = cy
+                k += 1
+                for cx in xs:
+                    near_x = (cx == 1 and x[i] < reach) or (cx == 2 and x[i] > length - reach)
+                    if near_x:
+                        parent[k] = i
+                        mx[k] = cx
+                        my[k] = cy
+                        k += 1
+    return parent, mx, my
+
+
+@njit(cache=True, inline="always")
+def ghost_position(xf, yf, mx, my, length, height):
+    """Mirror image of (xf, yf) across the walls coded by mx, my."""
+    xg = xf
+    yg = yf
+    if mx == 1:
+        xg = -xf
+    elif mx == 2:
+        xg = 2.0 * length - xf
+    if my == 1:
+        yg = -yf
+    elif my == 2:
+        yg = 2.0 * height - yf
+    return xg, yg
+
+
+@njit(cache=True)
+def fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy, c0, rho0,
+                  X, Y, U, V, UN, VN, RHO, P, VOL):
+    """Fill the fluid-then-ghost arrays of one evaluation (sizes n + n_ghosts).
+
+    U, V: free-slip velocities; UN, VN: no-slip velocities (equal to U, V for fluid particles);
+    P (Pa) from the linear EOS for fluid, body-force corrected for ghosts; VOL = m / rho (m^2).
+    """
+    n = x.size
+    c2 = c0 * c0
+    for i in range(n):
+        X[i] = x[i]
+        Y[i] = y[i]
+        U[i] = u[i]
+        V[i] = v[i]
+        UN[i] = u[i]
+        VN[i] = v[i]
+        RHO[i] = rho[i]
+        P[i] = c2 * (rho[i] - rho0)
+        VOL[i] = mass[i] / rho[i]
+    for k in range(parent.size):
+        i = parent[k]
+        g = n + k
+        xg, yg = ghost_position(x[i], y[i], mx[k], my[k], length, height)
+        X[g] = xg
+        Y[g] = yg
+        U[g] = -u[i] if mx[k] != 0 else u[i]
+        V[g] = -v[i] if my[k] != 0 else v[i]
+        UN[g] = -u[i]
+        VN[g] = -v[i]
+        pg = ghost_pressure(P[i], rho[i], fx, fy, xg - x[i], yg - y[i])
+        P[g] = pg
+        RHO[g] = rho0 + pg / c2
+        VOL[g] = mass[i] / RHO[g]
