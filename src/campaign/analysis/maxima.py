@@ -10,8 +10,8 @@ above the larger of its two neighbours by more than both
 
 The first condition ignores the curvature of a smooth crest and measurement noise; the second
 keeps legitimate sharp crests (a crest that climbs over several samples never qualifies). A spike
-is replaced by the mean of its two neighbours before the maxima are taken. Only single samples are
-spikes: anything two samples wide or more is treated as real.
+is replaced by the mean of its two neighbours before the maxima are taken, in one pass: only
+single samples are spikes, so a crest of two equally high samples is real and kept.
 
 Maxima ("per_period", the default): the largest sample of each whole forcing period of the window,
 refined by the parabola through it and its two neighbours when it is a strict interior local
@@ -68,14 +68,14 @@ def remove_spikes(eta: np.ndarray, rule: SpikeRule = SPIKE_RULE) -> tuple[np.nda
 def refine_peak(y: np.ndarray, i: int) -> float:
     """Height of the parabola through y[i-1], y[i], y[i+1] when y[i] is a strict interior maximum.
 
-    Otherwise y[i] itself (a maximum on the edge of the series, or a flat top).
+    Otherwise y[i] itself (a maximum on the edge of the series, or a flat top of equal samples).
     """
     if i <= 0 or i >= y.size - 1:
         return float(y[i])
     y0, y1, y2 = float(y[i - 1]), float(y[i]), float(y[i + 1])
-    curvature = y0 - 2.0 * y1 + y2
-    if not (y1 >= y0 and y1 >= y2 and curvature < 0.0):
+    if not (y1 > y0 and y1 > y2):
         return y1
+    curvature = y0 - 2.0 * y1 + y2
     offset = 0.5 * (y0 - y2) / curvature
     return y1 - 0.25 * (y0 - y2) * offset
 

@@ -178,11 +178,11 @@ def classify_segment(segment: Segment, period_ratio: float, thresholds: RegimeTh
     th = thresholds
     spectrum = amplitude_spectrum(segment)
     power, total, background = _energies(spectrum, th)
-    amps = line_amplitudes(spectrum, period_ratio)
+    amps = line_amplitudes(segment, spectrum, period_ratio)
     a1 = amps["A(1)"]
     scale = float(segment.eta.max() - segment.eta.min())
     _, strobe, _ = stroboscopic_section(segment)
-    ratio, separable = free_mode_ratio(spectrum, period_ratio)
+    ratio, separable = free_mode_ratio(segment, spectrum, period_ratio)
     features: dict = {
         "n_periods": segment.n_periods,
         "resolution_fstar": spectrum.resolution,

@@ -7,11 +7,11 @@ transient), so that f* = 1/2, 1/3 and 2/3 fall on frequency bins; its resolution
 amplitude is normalised by the window's sum, so a sine of amplitude a on a bin reads a.
 
 The amplitude "at" a frequency f* is the largest amplitude within one bin of it (a Hann line on a
-bin spreads over +-1 bin). The free-mode component is the largest amplitude within
-max(2 bins, 3% of f1*) of f1* = T/T1 (the nonlinear natural frequency shifts with amplitude),
-leaving out bins within 2 bins of the forced lines m/q (q = 1, 2, 3); it must be below
+bin spreads over +-1 bin). The free-mode component is the largest Hann amplitude, evaluated every
+1/8 bin, within max(2 bins, 3% of f1*) of f1* = T/T1 (the nonlinear natural frequency shifts with
+amplitude), leaving out frequencies within 2 bins of the forced lines m/q (q = 1, 2, 3); it must be below
 ``FREE_MODE_LIMIT`` of the f* = 1 amplitude for the window to count as steady. When no bin is left
-(f1* on a forced line) the check cannot tell and the window counts as steady.
+(f1* on a forced line) the check cannot tell, says so, and the window counts as steady.
 
 Phase maps use d eta/dt by centred differences; the stroboscopic (Poincare) section samples eta
 and d eta/dt at t_s + kT (t_s the start of the spectral window) by linear interpolation.
@@ -121,39 +121,49 @@ def amplitude_spectrum(segment: Segment) -> Spectrum:
     return Spectrum(np.arange(amp.size) * resolution, amp, resolution, segment.n_periods)
 
 
-def line_amplitudes(spectrum: Spectrum, first_natural_fstar: float) -> dict[str, float]:
+def line_amplitudes(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> dict[str, float]:
     """Amplitudes at the tracked lines (keys ``A(1)``, ``A(1/2)`` ...) and at f1* (``A(f1)``)."""
     out = {f"A({line})": spectrum.at(float(line)) for line in TRACKED_LINES}
-    out["A(f1)"] = free_mode_amplitude(spectrum, first_natural_fstar)[0]
+    out["A(f1)"] = free_mode_amplitude(segment, spectrum, first_natural_fstar)[0]
     return out
 
 
-def _forced_bins(spectrum: Spectrum, halfwidth: int) -> np.ndarray:
-    """Mask of the bins within ``halfwidth`` bins of a line m/q, q = 1, 2, 3, m >= 1."""
-    mask = np.zeros(spectrum.amplitude.size, dtype=bool)
-    top = spectrum.fstar[-1]
+def _forced_mask(fstar: np.ndarray, resolution: float, halfwidth: float) -> np.ndarray:
+    """True where ``fstar`` lies within ``halfwidth`` bins of a line m/q, q = 1, 2, 3, m >= 1."""
+    mask = np.zeros(fstar.size, dtype=bool)
     for q in (1, 2, 3):
-        for m in range(1, int(top * q) + 1):
-            k = spectrum.bin_of(m / q)
-            mask[max(k - halfwidth, 0):k + halfwidth + 1] = True
+        m = np.maximum(np.round(fstar * q), 1.0)
+        mask |= np.abs(fstar - m / q) <= halfwidth * resolution
     return mask
 
 
-def free_mode_amplitude(spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
-    """Largest amplitude near f1* off the forced lines, and whether any bin was left to measure it."""
+def _hann_amplitude(segment: Segment, fstars: np.ndarray) -> np.ndarray:
+    """Hann-windowed amplitude of the segment at arbitrary f* (no bin scalloping)."""
+    x = segment.eta - segment.eta.mean()
+    n = x.size
+    w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+    phase = np.exp(-2j * np.pi * np.outer(fstars, np.arange(n)) * (segment.step / segment.period))
+    return 2.0 * np.abs(phase @ (w * x)) / w.sum()
+
+
+def free_mode_amplitude(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
+    """Largest amplitude near f1* off the forced lines, and whether any frequency was left to measure it.
+
+    Evaluated on a grid of 1/8 bin (a line between bins is read at full height).
+    """
     if not (math.isfinite(first_natural_fstar) and first_natural_fstar > 0):
         raise InputError("first_natural_period", first_natural_fstar, "T/T1 must be a finite number > 0")
     half = max(2.0 * spectrum.resolution, 0.03 * first_natural_fstar)
-    band = np.abs(spectrum.fstar - first_natural_fstar) <= half
-    band &= ~_forced_bins(spectrum, 2)
-    if not band.any():
+    grid = np.arange(first_natural_fstar - half, first_natural_fstar + half + 1e-12, spectrum.resolution / 8)
+    grid = grid[(grid > 2.0 * spectrum.resolution) & ~_forced_mask(grid, spectrum.resolution, 2.0)]
+    if grid.size == 0:
         return 0.0, False
-    return float(spectrum.amplitude[band].max()), True
+    return float(_hann_amplitude(segment, grid).max()), True
 
 
-def free_mode_ratio(spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
+def free_mode_ratio(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
     """Free-mode amplitude over the f* = 1 amplitude, and whether it could be measured."""
-    amp, separable = free_mode_amplitude(spectrum, first_natural_fstar)
+    amp, separable = free_mode_amplitude(segment, spectrum, first_natural_fstar)
     forced = spectrum.at(1.0)
     if forced <= 0.0:
         return (math.inf if amp > 0 else 0.0), separable

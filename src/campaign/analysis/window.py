@@ -104,7 +104,7 @@ def select_window(
             field,
             float(transient_periods),
             f"the window starts at {transient_periods:g} periods ({t_start:.6g} s) and needs "
-            f"{min_periods} whole forcing period(s) of {period:.6g} s, but the run lasts "
+            f"{min_periods} whole forcing period(s) of {period:.6g} s, but the series ends at "
             f"{time[-1]:.6g} s ({time[-1] / period:.4g} periods)",
         )
     bounds = t_start + np.arange(n + 1) * float(period) - tol
