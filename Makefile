@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: campaign test test-all bench lint clean-venv
+.PHONY: campaign readme-figure test test-all bench lint clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -15,14 +15,16 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-## the default campaign: theory curves for the default grid (results/default/)
+## the default campaign (config/config.yaml) into results/default/ and its report, report.html;
+## resumable: after any interruption the same command finishes without redoing completed runs
 campaign: $(STAMP)
-	$(BIN)/campaign theory --model linear --amplitude 0.01 --amplitude 0.03 \
-	    --period-ratio 0.5:1.6:0.01 --out results/default/theory-linear.nc
-	$(BIN)/campaign theory --model duffing --amplitude 0.01 --amplitude 0.03 \
-	    --period-ratio 0.5:1.6:0.01 --out results/default/theory-duffing.nc
-	$(BIN)/campaign theory --model modal --amplitude 0.01 --amplitude 0.03 \
-	    --period-ratio 0.5:1.6:0.01 --out results/default/theory-modal.nc
+	$(BIN)/campaign sweep --configfile config/config.yaml --cores $(CORES) --report report.html
+
+## regenerate the README's WEFD figure (docs/wefd-default.png) from the default campaign
+readme-figure: $(STAMP)
+	$(BIN)/campaign sweep --configfile config/config.yaml --cores $(CORES) -- \
+	    results/default/figures/readme-wefd-A0.03.png
+	mkdir -p docs && cp results/default/figures/readme-wefd-A0.03.png docs/wefd-default.png
 
 ## fast suite (the CI gate): everything not marked slow, plus the import contract
 test: $(STAMP)

@@ -1,14 +1,14 @@
 # Tiny campaign for CI (tests/test_workflow_*.py): a 2 x 2 modal grid, few periods; < 2 minutes.
 name: test
-periods: 24              # forcing periods simulated
-transient_periods: 12    # the WEFD window is the last 12 periods
+periods: 40              # forcing periods simulated
+transient_periods: 14    # the WEFD window is the last 26 periods (the regime classifier needs 24)
 threads: 1
 regions:
   - name: modal
     model: modal
     amplitude: [0.01, 0.03]
     period_ratio: [0.8, 1.3]
-    numerics: {damping: 0.02}
+    numerics: {damping: 0.05}   # strong damping: the free modes decay within the transient
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.7:1.4:0.05"

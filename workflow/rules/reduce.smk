@@ -23,6 +23,8 @@ rule wefd:
         f"{RESULTS}/benchmarks/wefd/{{region}}.tsv"
     params:
         transient=region_transient,
+        probe=config["figures"]["probe"],
     threads: 2
     shell:
-        "campaign wefd {input} --transient-periods {params.transient} --out {output.table} > {log} 2>&1"
+        "campaign wefd {input} --transient-periods {params.transient} --probe {params.probe} --workers {threads} "
+        "--out {output.table} > {log} 2>&1"

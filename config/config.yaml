@@ -1,0 +1,29 @@
+# The default campaign (make campaign): the reference grid A/L = 0.01, 0.03, T/T1 = 0.5 ... 1.6
+# with the nonlinear modal model at every point, a few coarse SPH points at A/L = 0.03, and the
+# linear, Duffing and modal theory curves. Sized for <= 15 minutes on 2 cores (README: costs).
+name: default
+periods: 150             # forcing periods simulated (the paper's 300 s are ~240 periods at T1)
+transient_periods: 80    # WEFD window: the maxima of the last 70 periods (as in the paper: 80 skipped)
+threads: 1               # numba threads per run job: two 1-thread jobs beat one 2-thread job on 2 cores
+regions:
+  - name: modal
+    model: modal
+    amplitude: [0.01, 0.03]
+    period_ratio: "0.5:1.6:0.02"
+    numerics: {damping: 0.01}      # modal damping ratio xi (free modes decay by 0.7% over 80 periods)
+  - name: sph
+    model: sph
+    amplitude: [0.03]
+    period_ratio: [0.9, 1.28]
+    resolution: 20                 # N = h/dr: coarse, minutes per run
+    periods: 30
+    transient_periods: 20
+theory:
+  models: [linear, duffing, modal]
+  period_ratio: "0.5:1.6:0.005"
+figures:
+  probe: eta5
+  cases:
+    - {region: modal, amplitude: 0.03, period_ratio: 1.28}   # near 2 T2: doubling frequency
+    - {region: modal, amplitude: 0.03, period_ratio: 0.9}
+    - {region: sph, amplitude: 0.03, period_ratio: 1.28}
