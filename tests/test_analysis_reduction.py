@@ -1,0 +1,94 @@
+"""Campaign reduction with xarray + dask against a plain numpy reduction; failed and bad runs."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from campaign.analysis.reduction import reduce_campaign, reduce_campaign_loop
+from campaign.errors import InputError, RunFileError, WindowError
+from campaign.io import build_run_dataset, read_wefd, write_netcdf
+from campaign.scene import Scene
+
+AMPLITUDES = [0.005, 0.01, 0.02, 0.03, 0.04]
+RATIOS = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+SPP = 20  # samples per period (divisible by 4: crests on samples)
+N_PERIODS = 32
+TRANSIENT = 6
+FAILED = (0.03, 1.2)
+
+
+def _series(i, j, scene):
+    """Five probes; each period k has its own crest a_pk (random), so every std differs from 0."""
+    period = scene.sway.period
+    t = np.arange(N_PERIODS * SPP) * (period / SPP)
+    crest = np.random.default_rng(100 * i + j).uniform(0.5, 1.5, size=(5, N_PERIODS)) * scene.sway.amplitude_ratio
+    return t, np.repeat(crest, SPP, axis=1) * np.sin(2 * np.pi * t / period)
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("runs")
+    for i, a in enumerate(AMPLITUDES):
+        for j, r in enumerate(RATIOS):
+            scene = Scene.from_ratios(a, r)
+            t, eta = _series(i, j, scene)
+            status = "diverged: particle left the tank at t = 2 s" if (a, r) == FAILED else "ok"
+            ds = build_run_dataset(scene, "modal" if j % 2 else "linear", t, eta, status=status)
+            write_netcdf(ds, folder / f"run_{i}_{j}.nc")
+    return folder
+
+
+def _numpy_reduction():
+    """Plain numpy: the per-period maxima are a reshape + max, whatever the code under test does."""
+    shape = (len(AMPLITUDES), len(RATIOS), 5)
+    mean, std = np.empty(shape), np.empty(shape)
+    for i, a in enumerate(AMPLITUDES):
+        for j, r in enumerate(RATIOS):
+            _, eta = _series(i, j, Scene.from_ratios(a, r))
+            maxima = eta[:, TRANSIENT * SPP:].reshape(5, N_PERIODS - TRANSIENT, SPP).max(axis=2)
+            mean[i, j], std[i, j] = maxima.mean(axis=1), maxima.std(axis=1)
+    return mean, std
+
+
+def test_dask_reduction_of_50_files_equals_a_numpy_reduction(campaign, tmp_path):
+    out = tmp_path / "wefd.nc"
+    table = reduce_campaign([campaign], out, transient_periods=TRANSIENT, workers=2)
+    mean, std = _numpy_reduction()
+    fi, fj = AMPLITUDES.index(FAILED[0]), RATIOS.index(FAILED[1])
+    ok = np.ones(mean.shape[:2], dtype=bool)
+    ok[fi, fj] = False
+    np.testing.assert_allclose(table["amplitude"].values, AMPLITUDES)
+    np.testing.assert_allclose(table["period_ratio"].values, RATIOS)
+    np.testing.assert_allclose(table["eta_max_mean"].values[ok], mean[ok], rtol=1e-12)
+    np.testing.assert_allclose(table["eta_max_std"].values[ok], std[ok], rtol=1e-9)
+    assert np.all(table["n_maxima"].values[ok] == N_PERIODS - TRANSIENT)
+    # the failed run is marked, not fatal
+    assert np.all(np.isnan(table["eta_max_mean"].values[fi, fj])) and np.all(table["n_maxima"].values[fi, fj] == 0)
+    assert table["status"].values[fi, fj].startswith("diverged")
+    assert table["regime"].values[fi, fj] == "unclassified"
+    assert (table["status"] == "ok").sum() == 49
+    assert list(table["model"].values[0, :2]) == ["linear", "modal"]  # mixed models per point
+    assert table.attrs["regime_probe"] == "eta5" and table.attrs["window_transient_periods"] == TRANSIENT
+    on_disk = read_wefd(out)
+    xr.testing.assert_identical(on_disk[["eta_max_mean", "regime", "status"]].load(), table[["eta_max_mean", "regime", "status"]])
+    assert out.with_suffix(".csv").is_file()
+
+
+def test_dask_and_loop_reductions_agree(campaign):
+    files = [f for f in sorted(campaign.glob("*.nc")) if f.stem.split("_")[1] in ("0", "1")]  # 2 amplitudes x 10 ratios
+    threads = reduce_campaign(files, transient_periods=TRANSIENT, workers=2)
+    loop = reduce_campaign_loop(files, transient_periods=TRANSIENT)
+    xr.testing.assert_identical(threads, loop)
+
+
+def test_duplicate_points_short_runs_and_missing_files_are_named(campaign, tmp_path):
+    dup = tmp_path / "copy.nc"
+    dup.write_bytes((campaign / "run_0_0.nc").read_bytes())
+    with pytest.raises(RunFileError, match="both hold A/L = 0.005, T/T1 = 0.6"):
+        reduce_campaign([campaign / "run_0_0.nc", campaign / "run_0_1.nc", dup], transient_periods=TRANSIENT)
+    with pytest.raises(WindowError, match=r"run file .*run_0_[01].nc.*window starts at 40 periods"):
+        reduce_campaign([campaign / "run_0_0.nc", campaign / "run_0_1.nc"], transient_periods=40)
+    with pytest.raises(InputError, match="RUN"):
+        reduce_campaign([tmp_path / "nowhere"])
+    with pytest.raises(RunFileError, match="do not combine"):
+        reduce_campaign([campaign / "run_0_0.nc", campaign / "run_1_1.nc"], transient_periods=TRANSIENT)
