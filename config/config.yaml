@@ -21,6 +21,7 @@ regions:
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.5:1.6:0.005"
+  damping: 0.01                    # as the modal region
 figures:
   probe: eta5
   cases:

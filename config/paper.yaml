@@ -26,6 +26,7 @@ regions:
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.5:1.6:0.002"
+  damping: 0.01
 figures:
   probe: eta5
   cases:

@@ -116,6 +116,9 @@ properties:
       period_ratio:
         $ref: "#/definitions/period_axis"
         default: "0.5:1.6:0.01"
+      damping: {description: "modal damping ratio xi of the theory curves", type: number, minimum: 0, maximum: 0.5, default: 0.01}
+      periods: {description: "modal theory: forcing periods integrated (default: the campaign's)", type: number, exclusiveMinimum: 0}
+      transient_periods: {description: "modal theory: transient before the window (default: the campaign's)", type: number, minimum: 0}
   figures:
     description: what the report draws
     type: object

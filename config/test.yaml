@@ -12,6 +12,7 @@ regions:
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.7:1.4:0.05"
+  damping: 0.05
 figures:
   probe: eta5
   cases:

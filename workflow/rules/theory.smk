@@ -1,6 +1,7 @@
 # Theory curves on a fine T/T1 grid for every amplitude of the campaign (campaign theory):
 # linear steady response, Duffing-like steady branches (with their jumps) and the modal time
-# integration reduced like a simulation. Each is a WEFD table of its own.
+# integration reduced like a simulation (its duration and window default to the campaign's).
+# Each is a WEFD table of its own; the damping ratio xi applies to every model that has one.
 
 
 def theory_arguments(wildcards):
@@ -11,6 +12,16 @@ def theory_arguments(wildcards):
     if not isinstance(ratios, str):
         ratios = ",".join(format_value(r) for r in (ratios if isinstance(ratios, list) else [ratios]))
     args += ["--period-ratio", ratios]
+    scene = config["scene"]
+    args += ["--fill-depth", format_value(scene["fill_depth"]), "--tank-length", format_value(scene["tank_length"]),
+             "--tank-height", format_value(scene["tank_height"]), "--gravity", format_value(scene["gravity"]),
+             "--probes", ",".join(format_value(x) for x in scene["probes"])]
+    theory = config["theory"]
+    args += ["--damping", format_value(theory["damping"])]
+    if wildcards.theory == "modal":
+        args += ["--periods", format_value(theory.get("periods", config["periods"])),
+                 "--transient-periods", format_value(theory.get("transient_periods", config["transient_periods"])),
+                 "--ramp-periods", format_value(scene["ramp_periods"])]
     return " ".join(args)
 
 

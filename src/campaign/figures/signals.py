@@ -71,7 +71,7 @@ def plot_signals(ds: xr.Dataset, probe: str = "eta5", transient_periods: float =
     ax.plot(spectrum.fstar[keep], spectrum.amplitude[keep], lw=0.9, color="black")
     for line in (1.0, 2.0, 3.0):
         ax.axvline(line, color="0.75", lw=0.8, ls=":")
-    ratio_free, separable = free_mode_ratio(spectrum, ratio)
+    ratio_free, separable = free_mode_ratio(segment, spectrum, ratio)
     verdict = ("decayed" if ratio_free < FREE_MODE_LIMIT else "not decayed") if separable else "on a forced line"
     ax.axvline(ratio, color="tab:red", lw=1.0, ls="--",
                label=f"free mode f1* = T/T1 = {ratio:.3g}: {ratio_free:.2%} of A(1), {verdict}")

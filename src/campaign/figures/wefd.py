@@ -165,11 +165,11 @@ def plot_wefd(
     positions = resonance_lines(fill_depth, tank_length, gravity)
     for name in lines:
         ax.axvline(positions[name], color="0.6", lw=0.8, ls="-.")
-        ax.text(positions[name], 1.0, f" {name}", transform=ax.get_xaxis_transform(), rotation=90,
-                va="top", ha="right", fontsize=8, color="0.3")
+        ax.text(positions[name], 0.01, f"{name} ", transform=ax.get_xaxis_transform(), rotation=90,
+                va="bottom", ha="right", fontsize=8, color="0.3")
     ax.set_xlabel("T / T1")
     ax.set_ylabel(f"{probe}: mean of the per-period maxima (eta = (h_probe - h) / L)")
     ax.set_title(title or f"WEFD at A/L = {amplitude:g}, probe {probe}")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.8)
     return fig
