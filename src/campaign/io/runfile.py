@@ -47,12 +47,24 @@ REQUIRED_RUN_ATTRS = (
 )
 
 DIAGNOSTIC_ATTRS: dict[str, dict[str, str]] = {
-    "dt": {"long_name": "solver time step", "units": "s"},
+    "dt": {"long_name": "last solver time step before the sample (shortened to land on it)", "units": "s"},
+    "dt_acoustic": {"long_name": "acoustic bound on the time step", "units": "s"},
+    "dt_force": {"long_name": "acceleration bound on the time step", "units": "s"},
+    "dt_viscous": {"long_name": "viscous and diffusive bound on the time step", "units": "s"},
     "max_density_deviation": {"long_name": "maximum over the fluid of |rho - rho0| / rho0", "units": "1"},
-    "kinetic_energy": {"long_name": "kinetic energy of the fluid relative to the tank, per unit width", "units": "J m-1"},
     "max_speed": {"long_name": "maximum particle speed relative to the tank", "units": "m s-1"},
-    "max_velocity": {"long_name": "maximum particle speed relative to the tank", "units": "m s-1"},
-    "steps": {"long_name": "solver steps taken since the start", "units": "1"},
+    "kinetic_energy": {"long_name": "kinetic energy of the fluid relative to the tank, per unit width", "units": "J m-1"},
+    "potential_energy": {"long_name": "gravitational potential energy of the fluid above the bottom, per unit width",
+                         "units": "J m-1"},
+    "volume": {"long_name": "fluid volume (area of the 2D fluid) from the particle masses and densities",
+               "units": "m2"},
+    "free_surface_particles": {"long_name": "fluid particles flagged as free surface", "units": "1"},
+    "ghost_particles": {"long_name": "mirror ghost particles beyond the walls", "units": "1"},
+    "neighbours_per_particle": {"long_name": "neighbour candidates per fluid particle", "units": "1"},
+    "evaluations": {"long_name": "right-hand-side evaluations in the solver process that wrote the sample",
+                    "units": "1"},
+    "neighbour_builds": {"long_name": "neighbour-list builds in the solver process that wrote the sample",
+                         "units": "1"},
 }
 """CF attributes of the known diagnostics series (name without the ``diagnostic_`` prefix)."""
 

@@ -1,7 +1,7 @@
 """Particle snapshots: a netCDF file beside the run file, and VTK (.vtu / .pvd) for ParaView.
 
 ``RUN.nc`` -> ``RUN.snap.nc`` with dims ``snapshot`` and ``particle``: ``time(snapshot)`` (s, the
-simulated time the particles were taken at: the first solver step at or after ``requested_time``),
+simulated time the particles were taken at: the probe sample time nearest ``requested_time``),
 and per particle ``x``, ``y`` (m, tank frame), ``u``, ``v`` (m/s, relative to the tank), ``p``
 (Pa) and ``rho`` (kg/m^3). The attributes repeat the scene, so a figure needs only this file.
 
@@ -74,7 +74,7 @@ def build_snapshot_dataset(
         data_vars=data,
         coords={
             "time": ("snapshot", np.asarray(times, float), {
-                "long_name": "simulated time of the snapshot (first step at or after the requested time)",
+                "long_name": "simulated time of the snapshot (the probe sample time nearest the requested time)",
                 "units": "s", "standard_name": "time",
             }),
             "requested_time": ("snapshot", np.asarray(requested, float), {
@@ -108,10 +108,11 @@ def read_snapshots(path: str | Path) -> xr.Dataset:
 
 
 def select_snapshot(ds: xr.Dataset, time: float, option: str = "--time") -> xr.Dataset:
-    """The snapshot nearest ``time`` (s); InputError naming ``option`` if none lies within 1% of T."""
+    """The snapshot nearest ``time`` (s); InputError naming ``option`` if none lies within one probe
+    sampling interval (attribute ``output_interval``, else 1% of the period)."""
     times = ds["time"].values
     k = int(np.argmin(np.abs(times - time)))
-    tolerance = 0.01 * float(ds.attrs.get("period", 1.0))
+    tolerance = float(ds.attrs.get("output_interval", 0.01 * float(ds.attrs.get("period", 1.0))))
     if not math.isfinite(time) or abs(times[k] - time) > tolerance:
         listed = ", ".join(f"{t:.6g}" for t in times[:12]) + (" ..." if times.size > 12 else "")
         raise InputError(option, time, f"no snapshot within {tolerance:.3g} s; the file holds t = {listed} s")

@@ -96,7 +96,8 @@ def _write_snapshots(config: RunConfig, out: Path, result: ModelOutput, vtk: boo
     scene = config.scene
     attrs = {
         "model": config.model, "run_file": out.name, "amplitude": scene.sway.amplitude_ratio,
-        "period_ratio": scene.period_ratio, "period": scene.sway.period, "tank_length": scene.tank.length,
+        "period_ratio": scene.period_ratio, "period": scene.sway.period, "output_interval": config.output_interval,
+        "tank_length": scene.tank.length,
         "tank_height": scene.tank.height, "fill_depth": scene.tank.fill_depth,
         "resolution": config.settings.resolution, "density": config.settings.density,
     }

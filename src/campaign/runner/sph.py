@@ -1,10 +1,12 @@
 """The SPH model of ``campaign run``: the solver loop with checkpoints, snapshots and progress.
 
-``Simulation.advance`` calls back every few steps; the callback (``_Driver``) takes the particle
-snapshots that fall due, writes a checkpoint every ``checkpoint_every`` simulated seconds (or
-every ``checkpoint_wall`` wall seconds) and reports progress. It only reads the solver, so where
-and how often it runs never changes the results: a run resumed from a checkpoint continues from
-the same state at the same step and gives the same series bit for bit (one thread).
+``Simulation.advance`` calls back every few steps; the callback (``_Driver``) writes a checkpoint
+every ``checkpoint_every`` simulated seconds (or every ``checkpoint_wall`` wall seconds) and
+reports progress. It only reads the solver, so where and how often it runs never changes the
+results: a run resumed from a checkpoint continues from the same state at the same step and gives
+the same series bit for bit (one thread). Particle snapshots are taken at the probe sample time
+nearest each requested time: the solver shortens its step to land on every sample time anyway,
+so advancing to one and stopping there does not change the run either.
 """
 
 from __future__ import annotations
@@ -23,9 +25,12 @@ from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_
 from campaign.io.snapshots import PARTICLE_FIELDS
 from campaign.runner.models import ModelOutput, ProgressCallback, ProgressInfo
 
-__all__ = ["run_sph"]
+__all__ = ["run_sph", "coarse_diagnostics", "DIAGNOSTICS_PER_PERIOD"]
 
 log = logging.getLogger(__name__)
+
+DIAGNOSTICS_PER_PERIOD = 10
+"""Diagnostics samples kept per forcing period in the run file (the solver takes one per probe sample)."""
 
 
 def _snapshots_to_arrays(snaps: list[dict[str, Any]]) -> dict[str, np.ndarray]:
@@ -55,7 +60,7 @@ def _snapshots_from_arrays(extra: dict[str, np.ndarray]) -> list[dict[str, Any]]
 
 
 class _Driver:
-    """Progress callback of ``Simulation.advance``: snapshots, checkpoints, progress reports."""
+    """Progress callback of ``Simulation.advance``: checkpoints and progress reports."""
 
     def __init__(self, config: RunConfig, controls: RunControls, ckpt: Path, progress: ProgressCallback | None,
                  snapshots: list[dict[str, Any]], wall_before: float, resumed_at: float):
@@ -64,8 +69,6 @@ class _Driver:
         self.ckpt = ckpt
         self.progress = progress
         self.snapshots = snapshots
-        taken = {s["requested"] for s in snapshots}
-        self.pending = [t for t in controls.snapshot_times if t not in taken]
         self.wall_before = wall_before
         self.resumed_at = resumed_at
         self.start = _time.monotonic()
@@ -80,14 +83,6 @@ class _Driver:
 
     def __call__(self, sim: Any) -> None:
         t = float(sim.time)
-        while self.pending and t >= self.pending[0]:
-            requested = self.pending.pop(0)
-            parts = sim.particles()
-            self.snapshots.append({
-                "time": t, "requested": requested,
-                "particles": {name: np.array(parts[name], dtype=float) for name in PARTICLE_FIELDS},
-            })
-            log.info("snapshot at t = %.6g s (asked for %.6g s)", t, requested)
         now = _time.monotonic()
         by_time = t >= self.next_checkpoint
         by_wall = self.controls.checkpoint_every is None and now - self.last_checkpoint_wall >= self.controls.checkpoint_wall
@@ -101,6 +96,15 @@ class _Driver:
             self.progress(ProgressInfo(time=t, t_end=self.config.duration, steps=int(sim.steps), wall=self.wall,
                                        resumed_at=self.resumed_at))
 
+    def snapshot(self, sim: Any, requested: float) -> None:
+        """Keep the particles of now (a probe sample time) as the snapshot asked for at ``requested``."""
+        parts = sim.particles()
+        self.snapshots.append({
+            "time": float(sim.time), "requested": requested,
+            "particles": {name: np.array(parts[name], dtype=float) for name in PARTICLE_FIELDS},
+        })
+        log.info("snapshot at t = %.6g s (asked for %.6g s)", sim.time, requested)
+
     def checkpoint(self, sim: Any) -> None:
         write_checkpoint(
             self.ckpt,
@@ -111,6 +115,15 @@ class _Driver:
             info={"time": float(sim.time), "steps": int(sim.steps), "wall_time": self.wall_before + self.wall},
         )
         log.debug("checkpoint at t = %.6g s, step %d -> %s", sim.time, sim.steps, self.ckpt)
+
+
+def _snapshot_samples(config: RunConfig, controls: RunControls) -> list[tuple[float, float]]:
+    """(probe sample time nearest each requested snapshot time, requested time), in time order.
+
+    ``k * output_interval`` is the very float the solver lands on for sample k.
+    """
+    dt = config.output_interval
+    return [(round(t / dt) * dt, t) for t in controls.snapshot_times]
 
 
 def _load(config: RunConfig, controls: RunControls, ckpt: Path) -> Checkpoint | None:
@@ -125,19 +138,24 @@ def _load(config: RunConfig, controls: RunControls, ckpt: Path) -> Checkpoint | 
     return found
 
 
-def _c0_check(sim: Any, diagnostics: dict[str, np.ndarray]) -> dict[str, Any]:
-    """The weakly compressible check: c0 against 10 max|u| and max|drho/rho0| against 1%."""
-    c0 = float(sim.c0)
-    speed = float(np.max(diagnostics["max_speed"])) if diagnostics["max_speed"].size else 0.0
-    drho = float(np.max(diagnostics["max_density_deviation"])) if diagnostics["max_density_deviation"].size else 0.0
-    ok = 10.0 * speed <= c0 and drho <= 0.01
+def _c0_check(sound_speed: float, diagnostics: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The weakly compressible check over the whole run: c0 >= 10 max|u| and max|drho/rho0| <= 1%."""
+    speed = float(np.max(diagnostics["max_speed"], initial=0.0))
+    drho = float(np.max(diagnostics["max_density_deviation"], initial=0.0))
+    ok = 10.0 * speed <= sound_speed and drho <= 0.01
     return {
-        "c0": c0,
+        "c0": sound_speed,
         "max_speed": speed,
         "max_density_deviation": drho,
-        "mach_number": speed / c0,
+        "mach_number": speed / sound_speed,
         "c0_check": "ok" if ok else "violated: needs c0 >= 10 max|u| and max|drho/rho0| <= 0.01",
     }
+
+
+def coarse_diagnostics(diagnostics: dict[str, np.ndarray], samples_per_period: int) -> dict[str, np.ndarray]:
+    """Every k-th diagnostics sample, about DIAGNOSTICS_PER_PERIOD per forcing period."""
+    stride = max(1, samples_per_period // DIAGNOSTICS_PER_PERIOD)
+    return {k: v[::stride] for k, v in diagnostics.items()}
 
 
 def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: ProgressCallback | None = None) -> ModelOutput:
@@ -158,11 +176,16 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         sim = Simulation(config.scene, config.settings, config.output_interval)
         snapshots, wall_before = [], 0.0
     driver = _Driver(config, controls, ckpt_path, progress, snapshots, wall_before, float(sim.time))
+    taken = {s["requested"] for s in snapshots}
+    pending = [(sample, t) for sample, t in _snapshot_samples(config, controls) if t not in taken]
     status, failure = "ok", None
     try:
         driver(sim)
+        for sample, requested in pending:
+            # the solver lands on every probe sample time anyway: stopping there changes nothing
+            sim.advance(sample, progress=driver)
+            driver.snapshot(sim, requested)
         sim.advance(config.duration, progress=driver)
-        driver(sim)
     except SolverDivergence as exc:
         status = exc.reason
         failure = {"failure_time": exc.time, "failure_step": exc.step, "failure_particle": exc.particle,
@@ -175,8 +198,9 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         "particle_count": int(sim.n_fluid),
         "resumed_from_time": driver.resumed_at,
         "wall_time": wall_before + driver.wall,
-        **_c0_check(sim, diagnostics),
+        "ghost_particle_count": int(sim.n_ghosts),
+        **_c0_check(float(sim.model.sound_speed), diagnostics),
         **(failure or {}),
     }
     return ModelOutput(time=np.asarray(time), eta=np.asarray(eta), status=status, steps=int(sim.steps),
-                       diagnostics=diagnostics, attrs=attrs, failure=failure, snapshots=driver.snapshots)
+                       diagnostics=coarse_diagnostics(diagnostics, config.samples_per_period), attrs=attrs, failure=failure, snapshots=driver.snapshots)

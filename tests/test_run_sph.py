@@ -1,0 +1,169 @@
+"""``campaign run --model sph``: schema of a short coarse run, snapshots, kill-and-resume, failures.
+
+Coarsest useful resolution (N = 10: 290 fluid particles) over a fraction of a forcing period, so
+each run takes seconds; the solver's own accuracy is tested by the SPH tests, here the run
+machinery is: what the file holds, that a SIGKILLed run resumed from its checkpoint gives the
+uninterrupted series bit for bit on one thread, and that failures are recorded, not lost.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import numba
+import numpy as np
+import pytest
+
+from campaign.cli import main
+from campaign.io import read_checkpoint, read_run, read_snapshots, read_status
+
+pytest.importorskip("campaign.sph.solver")
+
+RHO0, G = 1000.0, 9.81
+COMMON = ["run", "--model", "sph", "--resolution", "10", "--amplitude", "0.01", "--period-ratio", "1.044", "--threads", "1"]
+
+
+def _campaign(*args, check=True):
+    """Run ``campaign ARGS`` in this process (numba's compiled kernels are loaded once)."""
+    threads = numba.get_num_threads()
+    try:
+        code = main(list(args))
+    finally:
+        numba.set_num_threads(threads)
+    if check:
+        assert code == 0, f"campaign {' '.join(args)} exited {code}"
+    return code
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """0.2 periods at N = 10 with snapshots at t = 0 and 0.1 s and VTK output."""
+    out = tmp_path_factory.mktemp("sph") / "short.nc"
+    _campaign(*COMMON, "--periods", "0.2", "--snapshots", "0,0.1", "--vtk", "--quiet", "--out", str(out))
+    return out
+
+
+def test_sph_run_file_schema_and_attributes(short_run):
+    ds = read_run(short_run)
+    a = ds.attrs
+    assert a["Conventions"] == "CF-1.11" and a["featureType"] == "timeSeries"
+    assert a["model"] == "sph" and a["status"] == "ok" and a["resolution"] == 10 and a["setting_resolution"] == 10
+    assert ds.sizes["time"] == 20 + 1  # 0.2 periods x 100 samples per period, both ends
+    np.testing.assert_allclose(ds["time"].values, np.arange(21) * a["period"] / 100, rtol=0, atol=1e-12)
+    for name in ds.variables:
+        assert "long_name" in ds[name].attrs, name
+        if name != "probe":
+            assert "units" in ds[name].attrs, name
+    # diagnostics on their own, coarser axis, covering the run
+    t_diag = ds["diagnostic_time"].values
+    assert 1 < t_diag.size < ds.sizes["time"] and t_diag[0] == 0.0
+    for name in ("diagnostic_dt", "diagnostic_max_density_deviation", "diagnostic_kinetic_energy"):
+        assert ds[name].dims == ("diagnostic_time",)
+    # fluid area from the particles: L h within a particle row
+    dr = a["fill_depth"] / a["resolution"]
+    assert abs(ds["diagnostic_volume"].values[0] - a["tank_length"] * a["fill_depth"]) < a["tank_length"] * dr
+    # still surface at t = 0 within a fraction of a particle spacing
+    assert np.max(np.abs(ds["eta"].values[:, 0])) < 0.5 * dr / a["tank_length"]
+    # the c0 check: c0 from the weakly compressible rule, and the run's own maxima
+    assert a["c0"] >= 10 * np.sqrt(G * a["fill_depth"]) - 1e-9
+    assert a["max_speed"] >= float(ds["diagnostic_max_speed"].max()) > 0.0  # over every sample, not just the kept ones
+    assert a["mach_number"] == pytest.approx(a["max_speed"] / a["c0"])
+    assert a["c0_check"] == "ok" and a["max_density_deviation"] <= 0.01
+    assert a["particle_count"] > 0 and a["steps"] > 0 and a["wall_time"] > 0
+    assert a["simulated_time"] == pytest.approx(0.2 * a["period"], rel=1e-12)
+    assert not short_run.with_name("short.nc.ckpt").exists()
+    assert read_status(short_run.with_name("short.status.json"))["status"] == "ok"
+
+
+def test_snapshots_hold_the_hydrostatic_start_and_draw(short_run, tmp_path, capsys):
+    snap_file = short_run.with_name("short.snap.nc")
+    ds = read_snapshots(snap_file)
+    assert list(ds["requested_time"].values) == [0.0, 0.1]
+    dt_out = ds.attrs["period"] / 100  # taken at the probe sample time nearest the requested one
+    np.testing.assert_array_equal(ds["time"].values, [0.0, round(0.1 / dt_out) * dt_out])
+    assert ds.sizes["particle"] == read_run(short_run).attrs["particle_count"]
+    first = ds.isel(snapshot=0)
+    # hydrostatic initial state: p = rho0 g (h - y)
+    expected = RHO0 * G * (ds.attrs["fill_depth"] - first["y"].values)
+    np.testing.assert_allclose(first["p"].values, expected, rtol=1e-9, atol=1e-9 * RHO0 * G)
+    assert np.all(first["u"].values == 0.0) and np.all(first["v"].values == 0.0)
+    # VTK collection written by the run
+    pvd = short_run.with_name("short.snap.pvd")
+    sets = ET.parse(pvd).getroot().findall("Collection/DataSet")
+    assert len(sets) == 2 and all(short_run.with_name(s.get("file")).is_file() for s in sets)
+    # campaign snapshot: a PNG figure and a single .vtu
+    png = tmp_path / "snap.png"
+    _campaign("snapshot", str(snap_file), "--time", "0.1", "--out", str(png))
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    vtu = tmp_path / "snap.vtu"
+    _campaign("snapshot", str(snap_file), "--time", "0", "--out", str(vtu))
+    assert ET.parse(vtu).getroot().get("type") == "UnstructuredGrid"
+    assert _campaign("snapshot", str(snap_file), "--time", "0.06", "--out", str(png), check=False) == 2
+    assert "--time" in capsys.readouterr().err
+
+
+PROCESS_COUNTERS = ("diagnostic_evaluations", "diagnostic_neighbour_builds")
+"""Diagnostics that count work of the process that wrote them (they restart after a resume)."""
+
+
+def test_killed_run_resumes_bit_for_bit_and_refuses_a_foreign_checkpoint(tmp_path, capsys):
+    args = [*COMMON, "--periods", "0.3", "--snapshots", "0.02,0.35", "--checkpoint-every", "0.03", "--quiet"]
+    whole = tmp_path / "whole.nc"
+    _campaign(*args, "--out", str(whole))
+
+    out = tmp_path / "killed.nc"
+    ckpt = tmp_path / "killed.nc.ckpt"
+    proc = subprocess.Popen([sys.executable, "-m", "campaign", *args, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            if ckpt.exists() and read_checkpoint(ckpt).info["time"] >= 0.1:
+                break
+            time.sleep(0.01)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
+    assert not out.exists()  # nothing complete-looking at the output path
+    killed_at = read_checkpoint(ckpt).info["time"]
+    assert 0.1 <= killed_at < 0.3 * read_run(whole).attrs["period"]
+
+    capsys.readouterr()
+    assert _campaign(*[a if a != "0.01" else "0.02" for a in args], "--out", str(out), check=False) == 2
+    err = capsys.readouterr().err
+    assert "other settings" in err and "scene.amplitude: 0.01 -> 0.02" in err
+    assert ckpt.exists() and not out.exists()
+
+    _campaign(*args, "--out", str(out))  # resumes by default (here in this process: the state is the file's)
+    a, b = read_run(whole), read_run(out)
+    assert b.attrs["resumed_from_time"] == killed_at > 0.0 == a.attrs["resumed_from_time"]
+    assert a.attrs["steps"] == b.attrs["steps"]
+    np.testing.assert_array_equal(a["time"].values, b["time"].values)
+    np.testing.assert_array_equal(a["eta"].values, b["eta"].values)
+    for name in a.data_vars:
+        if name.startswith("diagnostic_") and name not in PROCESS_COUNTERS:
+            np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    sa, sb = read_snapshots(whole.with_name("whole.snap.nc")), read_snapshots(out.with_name("killed.snap.nc"))
+    for name in ("time", "x", "y", "u", "v", "p", "rho"):
+        np.testing.assert_array_equal(sa[name].values, sb[name].values, err_msg=name)
+    assert not ckpt.exists()
+
+
+def test_diverging_run_writes_status_and_exits_nonzero(tmp_path):
+    numerics = tmp_path / "low_c0.yaml"
+    numerics.write_text("sph:\n  sound_speed: 3.0\n")  # g h / c0^2 = 0.38: density far outside 0.7 ... 1.3 rho0
+    out = tmp_path / "diverged.nc"
+    assert _campaign(*COMMON, "--periods", "0.2", "--numerics", str(numerics), "--quiet", "--out", str(out),
+                     check=False) == 3
+    ds = read_run(out)
+    status = read_status(tmp_path / "diverged.status.json")
+    assert ds.attrs["status"] != "ok" and status["status"] == ds.attrs["status"]
+    assert "failure_time" in ds.attrs and "failure_step" in ds.attrs and "failure_particle" in ds.attrs
+    assert 0.0 <= ds.attrs["failure_time"] < 0.2 * ds.attrs["period"]
+    assert ds["time"].values[-1] <= ds.attrs["failure_time"]  # the series up to the failure
+    assert status["failure_step"] == ds.attrs["failure_step"]
+    assert not (tmp_path / "diverged.nc.ckpt").exists()
