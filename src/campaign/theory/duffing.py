@@ -58,14 +58,21 @@ def _cubic_terms(coeffs: ModalCoefficients, ratio, amplitude: float, damping: fl
     return sigma, s1**2 - sigma**2, coeffs.P[0] * sigma**2 * amplitude, 2.0 * damping * s1 * sigma, m
 
 
-def _roots_one(c: float, q: float, delta: float, m: float) -> np.ndarray:
-    """Complex fundamental amplitudes a (m) of every steady branch at one frequency."""
+def _roots_one(c: float, q: float, delta: float, m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Complex fundamental amplitudes a (m) of every steady branch at one frequency, and c + m |a|^2.
+
+    Undamped, the real cubic in a is solved directly and c + m a^2 = -Q/a exactly (robust where
+    two roots nearly coincide on the backbone); damped, the cubic in u = |a|^2.
+    """
+    if delta == 0.0:
+        a = np.roots([m, 0.0, c, q])
+        tol = 1e-9 * np.abs(a).max(initial=1.0)
+        a = np.sort(a[np.abs(a.imag) <= tol].real)
+        return a.astype(complex), -q / a
     u = np.roots([m * m, 2.0 * c * m, c * c + delta * delta, -q * q])
     tol = 1e-9 * np.abs(u).max(initial=1.0)
     u = np.sort(u[(np.abs(u.imag) <= tol) & (u.real > 0)].real)
-    if delta == 0.0:  # the undamped roots are real a of either sign: a = -Q/(c + m a^2)
-        return (-q / (c + m * u)).astype(complex)
-    return -q / (c + m * u + 1j * delta)
+    return -q / (c + m * u + 1j * delta), c + m * u
 
 
 @dataclass(frozen=True)
@@ -128,10 +135,10 @@ def secular_branches(coeffs: ModalCoefficients, amplitude_ratio: float, period_r
     previous: dict[int, complex] = {}
     for i in range(fine.size):
         if q[i] == 0.0:
-            roots = np.zeros(1, dtype=complex)
+            roots, cmu = np.zeros(1, dtype=complex), np.full(1, c[i])
         else:
-            roots = _roots_one(c[i], q[i], delta[i], m[i])
-        st = [(c[i] + m[i] * abs(r) ** 2) * (c[i] + 3 * m[i] * abs(r) ** 2) + delta[i] ** 2 > 0 for r in roots]
+            roots, cmu = _roots_one(c[i], q[i], delta[i], m[i])
+        st = [k * (3 * k - 2 * c[i]) + delta[i] ** 2 > 0 for k in cmu]
         labels = _label_point(list(roots), st, c[i], m[i], previous)
         previous = {}
         for r, s_, j in zip(roots, st, labels):

@@ -1,0 +1,96 @@
+"""Nonlinear multimodal ODEs: settings, small-amplitude limit, forms, secular agreement, blow-up."""
+
+import numpy as np
+import pytest
+
+from campaign.errors import InputError
+from campaign.scene import Scene
+from campaign.theory.coefficients import modal_coefficients, mode_shapes
+from campaign.theory.duffing import branch_eta_extrema, secular_branches
+from campaign.theory.linear import linear_eta_max, linear_series
+from campaign.theory.modal import ModalSettings, integrate, integrate_many
+
+
+def test_settings_round_trip_and_rejections():
+    s = ModalSettings(damping=0.02, form="explicit", n_modes=9, steps_per_period=400)
+    assert ModalSettings.from_dict(s.to_dict()) == s
+    with pytest.raises(InputError, match="modal.dampnig"):
+        ModalSettings.from_dict({"dampnig": 0.1})
+    for key, value in (("form", "semi"), ("damping", -0.1), ("damping", 1.0), ("n_modes", 2),
+                       ("steps_per_period", 3.5), ("blowup_ratio", 0.0)):
+        with pytest.raises(InputError, match=key):
+            ModalSettings.from_dict({key: value})
+
+
+def test_sampling_is_checked():
+    scene = Scene.from_ratios(0.001, 1.2)
+    with pytest.raises(InputError, match="samples_per_period"):
+        integrate(scene, ModalSettings(), 2, samples_per_period=30)
+    with pytest.raises(InputError, match="n_periods"):
+        integrate(scene, ModalSettings(), 0.0)
+
+
+@pytest.mark.parametrize("form", ["implicit", "explicit"])
+def test_tiny_amplitude_reproduces_linear_theory(form):
+    """A/L = 1e-7: the ODE (RK4, from rest, damped, ramped) equals the closed-form linear
+    solution to 1e-5 relative; the deviation is the nonlinearity, which scales with A (theory.md 5)."""
+    scene = Scene.from_ratios(1e-7, 0.8, ramp_periods=2.0)
+    result = integrate(scene, ModalSettings(damping=0.02, form=form, n_modes=15), 20)
+    assert result.status == "ok"
+    lin = linear_series(scene, result.time, damping=0.02, n_modes=15)
+    assert np.abs(result.eta - lin).max() < 1e-5 * np.abs(lin).max()
+    np.testing.assert_allclose(result.eta, mode_shapes(15, scene.probe_positions, 1.0) @ result.beta, atol=1e-18)
+
+
+def test_small_amplitude_within_two_percent_of_linear_at_eta5():
+    """A/L = 0.001, T = 1.5 T1 (issue 2 test): the modal WEFD at eta5 (damped, after the transient)
+    lies within 2% of the converged steady linear eta_max, and the undamped series from rest within
+    2% of the linear series from rest."""
+    scene = Scene.from_ratios(0.001, 1.5)
+    damped = integrate(scene, ModalSettings(damping=0.02), 150)
+    window = damped.time >= 100 * scene.sway.period
+    steady = linear_eta_max(1.0, 0.35, 9.81, 0.001, [scene.sway.period], [0.05], 0.02)[0, 0]
+    assert damped.eta[1, window].max() == pytest.approx(steady, rel=0.02)
+    undamped = integrate(scene, ModalSettings(damping=0.0), 30)
+    lin = linear_series(scene, undamped.time, damping=0.0, start="rest")
+    assert np.abs(undamped.eta[1] - lin[1]).max() < 0.02 * np.abs(lin[1]).max()
+
+
+def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
+    """A/L = 0.001, T/T1 = 0.9 and 1.1, xi = 0.01: the ODE's steady beta1 fundamental matches the
+    damped secular cubic to 5e-4 (theory.md 5 quotes 0.05%), its wall eta_max the branch rebuild."""
+    coeffs = modal_coefficients(n_modes=15)
+    ratios = (0.9, 1.1)
+    scenes = [Scene.from_ratios(0.001, r) for r in ratios]
+    for form in ("implicit", "explicit"):
+        for r, res in zip(ratios, integrate_many(scenes, ModalSettings(damping=0.01, form=form), 300)):
+            tail = res.beta[0, -2000:]          # last 20 periods, 100 samples each
+            a_ode = abs(np.fft.rfft(tail)[20]) / 1000
+            sb = secular_branches(coeffs, 0.001, [r], 0.01)
+            a = sb.a[0, np.nanargmax(np.abs(sb.a[0, :2]))]
+            assert a_ode == pytest.approx(abs(a), rel=5e-4)
+            emax, _, _ = branch_eta_extrema(coeffs, 0.001, [r], [a], [0.01, 0.99], 0.01)
+            np.testing.assert_allclose(res.eta[[0, 4], -2000:].max(axis=1), emax[0], rtol=2e-3)
+
+
+def test_forms_agree_off_resonance_and_second_mode_sets_up():
+    """A/L = 0.01, T/T1 = 0.7: implicit and explicit forms within 1.2% (theory.md 6); crests at the
+    wall exceed troughs (the beta2 set-up), which linear theory cannot give."""
+    scene = Scene.from_ratios(0.01, 0.7)
+    a, b = (integrate(scene, ModalSettings(damping=0.02, form=f), 150) for f in ("implicit", "explicit"))
+    w = a.time >= 100 * scene.sway.period
+    ma, mb = a.eta[:, w].max(axis=1), b.eta[:, w].max(axis=1)
+    np.testing.assert_allclose(ma[[0, 1, 3, 4]], mb[[0, 1, 3, 4]], rtol=0.012)
+    assert a.eta[1, w].max() > 1.02 * -a.eta[1, w].min()
+    assert np.mean(a.beta[1, w]) > 0
+
+
+def test_blowup_is_flagged_not_silent():
+    """A violent forcing at resonance without damping exceeds |beta1| = 0.8 L: status says so and
+    the rest of the series is NaN."""
+    scene = Scene.from_ratios(0.15, 1.0)
+    res = integrate(scene, ModalSettings(damping=0.0), 10)
+    assert res.status.startswith("invalid: |beta_1| > 0.8 L")
+    first_nan = np.argmax(np.isnan(res.eta[0]))
+    assert first_nan > 0 and np.isnan(res.eta[:, first_nan:]).all()
+    assert np.abs(res.beta[0, :first_nan]).max() <= 0.8
