@@ -109,48 +109,81 @@ PROCESS_COUNTERS = ("diagnostic_evaluations", "diagnostic_neighbour_builds")
 """Diagnostics that count work of the process that wrote them (they restart after a resume)."""
 
 
-def test_killed_run_resumes_bit_for_bit_and_refuses_a_foreign_checkpoint(tmp_path, capsys):
-    args = [*COMMON, "--periods", "0.3", "--snapshots", "0.02,0.35", "--checkpoint-every", "0.03", "--quiet"]
-    whole = tmp_path / "whole.nc"
-    _campaign(*args, "--out", str(whole))
+RESUMABLE = [*COMMON, "--periods", "0.3", "--snapshots", "0.02,0.35", "--checkpoint-every", "0.03", "--quiet"]
 
-    out = tmp_path / "killed.nc"
-    ckpt = tmp_path / "killed.nc.ckpt"
-    proc = subprocess.Popen([sys.executable, "-m", "campaign", *args, "--out", str(out)],
+
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory):
+    """The uninterrupted run the interrupted ones must reproduce (checkpoints written, never read)."""
+    whole = tmp_path_factory.mktemp("whole") / "whole.nc"
+    _campaign(*RESUMABLE, "--out", str(whole))
+    return whole
+
+
+def _start_and_stop(out, stop_signal, after_time):
+    """Start ``campaign run RESUMABLE`` in a subprocess; send ``stop_signal`` once its checkpoint
+    reaches ``after_time`` s; return the exit status."""
+    ckpt = out.with_name(out.name + ".ckpt")
+    proc = subprocess.Popen([sys.executable, "-m", "campaign", *RESUMABLE, "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 240
     try:
         while time.monotonic() < deadline and proc.poll() is None:
-            if ckpt.exists() and read_checkpoint(ckpt).info["time"] >= 0.1:
+            if ckpt.exists() and read_checkpoint(ckpt).info["time"] >= after_time:
                 break
             time.sleep(0.01)
     finally:
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
-    assert not out.exists()  # nothing complete-looking at the output path
-    killed_at = read_checkpoint(ckpt).info["time"]
-    assert 0.1 <= killed_at < 0.3 * read_run(whole).attrs["period"]
+        if proc.poll() is None:
+            os.kill(proc.pid, stop_signal)
+        proc.wait(timeout=60)
+    return proc.returncode
 
-    capsys.readouterr()
-    assert _campaign(*[a if a != "0.01" else "0.02" for a in args], "--out", str(out), check=False) == 2
-    err = capsys.readouterr().err
-    assert "other settings" in err and "scene.amplitude: 0.01 -> 0.02" in err
-    assert ckpt.exists() and not out.exists()
 
-    _campaign(*args, "--out", str(out))  # resumes by default (here in this process: the state is the file's)
+def _assert_same_run(whole, out):
     a, b = read_run(whole), read_run(out)
-    assert b.attrs["resumed_from_time"] == killed_at > 0.0 == a.attrs["resumed_from_time"]
     assert a.attrs["steps"] == b.attrs["steps"]
     np.testing.assert_array_equal(a["time"].values, b["time"].values)
     np.testing.assert_array_equal(a["eta"].values, b["eta"].values)
     for name in a.data_vars:
         if name.startswith("diagnostic_") and name not in PROCESS_COUNTERS:
             np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
-    sa, sb = read_snapshots(whole.with_name("whole.snap.nc")), read_snapshots(out.with_name("killed.snap.nc"))
+    sa = read_snapshots(whole.with_name("whole.snap.nc"))
+    sb = read_snapshots(out.with_name(out.name[:-3] + ".snap.nc"))
     for name in ("time", "x", "y", "u", "v", "p", "rho"):
         np.testing.assert_array_equal(sa[name].values, sb[name].values, err_msg=name)
-    assert not ckpt.exists()
+    assert not out.with_name(out.name + ".ckpt").exists()
+
+
+def test_killed_run_resumes_bit_for_bit_and_refuses_a_foreign_checkpoint(whole_run, tmp_path, capsys):
+    out = tmp_path / "killed.nc"
+    ckpt = tmp_path / "killed.nc.ckpt"
+    assert _start_and_stop(out, signal.SIGKILL, 0.1) == -signal.SIGKILL, "the run ended before it could be killed"
+    assert not out.exists()  # nothing complete-looking at the output path
+    killed_at = read_checkpoint(ckpt).info["time"]
+    assert 0.1 <= killed_at < 0.3 * read_run(whole_run).attrs["period"]
+
+    capsys.readouterr()
+    assert _campaign(*[a if a != "0.01" else "0.02" for a in RESUMABLE], "--out", str(out), check=False) == 2
+    err = capsys.readouterr().err
+    assert "other settings" in err and "scene.amplitude: 0.01 -> 0.02" in err
+    assert ckpt.exists() and not out.exists()
+
+    _campaign(*RESUMABLE, "--out", str(out))  # resumes by default (here in this process: the state is the file's)
+    assert read_run(out).attrs["resumed_from_time"] == killed_at > 0.0 == read_run(whole_run).attrs["resumed_from_time"]
+    _assert_same_run(whole_run, out)
+
+
+def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(whole_run, tmp_path):
+    out = tmp_path / "stopped.nc"
+    assert _start_and_stop(out, signal.SIGTERM, 0.06) == 128 + signal.SIGTERM
+    assert not out.exists()
+    stopped_at = read_checkpoint(tmp_path / "stopped.nc.ckpt").info["time"]
+    assert 0.06 <= stopped_at < 0.3 * read_run(whole_run).attrs["period"]
+    _campaign(*RESUMABLE, "--resume", "--out", str(out))
+    assert read_run(out).attrs["resumed_from_time"] == stopped_at
+    _assert_same_run(whole_run, out)
+    # --resume without a checkpoint is an error, not a fresh start
+    assert _campaign(*RESUMABLE, "--resume", "--out", str(tmp_path / "fresh.nc"), check=False) == 2
 
 
 def test_diverging_run_writes_status_and_exits_nonzero(tmp_path):

@@ -2,17 +2,20 @@
 
 Exit status: 0 when the run finished, 2 for bad input (one line naming the option), 3 when the
 model failed (SPH divergence, modal blow-up): the run file and ``RUN.status.json`` then hold the
-reason, the time it happened and the series up to it.
+reason, the time it happened and the series up to it. SIGTERM or SIGINT stop an SPH run at its
+next step boundary with a checkpoint (exit 128 + signal number); the same command resumes it.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
+import sys
 from pathlib import Path
 
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.errors import InputError
-from campaign.runner import config_from_run_file, run_scene
+from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
 
 __all__ = ["register", "EXIT_MODEL_FAILED"]
 
@@ -103,10 +106,25 @@ def main(args: argparse.Namespace) -> int:
         snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
     )
     reporter = ProgressReporter(quiet=args.quiet)
+    received: list[int] = []
+
+    def _stop(signum, _frame):
+        received.append(signum)
+        STOP.set()
+        signal.signal(signum, signal.SIG_DFL)  # a second signal stops at once
+
+    previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         outcome = run_scene(config, args.out, controls, progress=reporter)
+    except RunInterrupted as exc:
+        reporter.close()
+        print(f"campaign run: interrupted: {exc}", file=sys.stderr)
+        return 128 + received[0]
     finally:
         reporter.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        STOP.clear()
     if not args.quiet:
         print(f"{outcome.path}: {config.model} run, status {outcome.status}, {outcome.steps} steps, "
               f"{outcome.wall_time:.1f} s wall")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 import time as _time
 from pathlib import Path
 from typing import Any
@@ -25,9 +26,17 @@ from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_
 from campaign.io.snapshots import PARTICLE_FIELDS
 from campaign.runner.models import ModelOutput, ProgressCallback, ProgressInfo
 
-__all__ = ["run_sph", "coarse_diagnostics", "DIAGNOSTICS_PER_PERIOD"]
+__all__ = ["run_sph", "coarse_diagnostics", "DIAGNOSTICS_PER_PERIOD", "STOP", "RunInterrupted"]
 
 log = logging.getLogger(__name__)
+
+STOP = threading.Event()
+"""Set it (from a signal handler) to stop a running SPH run at its next callback, checkpoint first."""
+
+
+class RunInterrupted(Exception):
+    """An SPH run stopped on request (STOP); its state is in the checkpoint, no run file is written."""
+
 
 DIAGNOSTICS_PER_PERIOD = 10
 """Diagnostics samples kept per forcing period in the run file (the solver takes one per probe sample)."""
@@ -83,6 +92,9 @@ class _Driver:
 
     def __call__(self, sim: Any) -> None:
         t = float(sim.time)
+        if STOP.is_set():
+            self.checkpoint(sim)
+            raise RunInterrupted(f"stopped at t = {t:.6g} s (step {sim.steps}); resume from {self.ckpt}")
         now = _time.monotonic()
         by_time = t >= self.next_checkpoint
         by_wall = self.controls.checkpoint_every is None and now - self.last_checkpoint_wall >= self.controls.checkpoint_wall
