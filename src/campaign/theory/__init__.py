@@ -5,7 +5,8 @@
 - ``linear``: natural periods and the linear forced response (steady, from rest, damped);
 - ``modal``: time integration of the nonlinear multimodal equations (two forms);
 - ``duffing``: steady secular branches, their stability, folds (jump periods), eta per branch;
-- ``validity``: the validity flags of theory.md section 6 and the form/m spread band.
+- ``validity``: the validity flags of theory.md section 6 and the form/m spread band;
+- ``damping``: laminar boundary-layer and bulk viscous estimates of the modal damping ratio.
 
 Never imports ``campaign.sph``, ``io`` or anything above it.
 """
