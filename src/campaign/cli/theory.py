@@ -16,10 +16,9 @@ from collections import Counter
 from pathlib import Path
 
 from campaign.cli.options import float_range, nonnegative_float, positive_float
-from campaign.cli.theorytable import duffing_table, linear_table, modal_table
 from campaign.errors import InputError
 from campaign.io import ensure_writable_folder, write_wefd
-from campaign.scene import STANDARD_GRAVITY, Probe, Tank, default_probes, probe_name
+from campaign.scene import STANDARD_GRAVITY, Probe, Scene, Tank, default_probes, probe_name
 from campaign.theory.duffing import M_AT
 from campaign.theory.linear import LINEAR_MODES
 from campaign.theory.modal import FORMS, ModalSettings
@@ -107,7 +106,7 @@ def _probes(positions: list[float] | None) -> tuple[Probe, ...]:
 
 
 def main(args: argparse.Namespace) -> int:
-    from campaign.scene import Scene
+    from campaign.cli.theorytable import duffing_table, linear_table, modal_table  # heavy: analysis, xarray
 
     tank = Tank(length=args.length, height=args.height, fill_depth=args.fill_depth)
     probes = _probes(args.probes)
