@@ -105,3 +105,17 @@ def test_bad_options_give_one_line_naming_the_option(tmp_path, capsys, argv, opt
     err = capsys.readouterr().err.strip()
     assert code == 2 and option in err and len(err.splitlines()) == 1
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_write_modal_run_records_settings(tmp_path):
+    from campaign.cli.theorytable import write_modal_run
+    from campaign.scene import Scene
+
+    scene = Scene.from_ratios(0.01, 1.2, ramp_periods=3.0)
+    settings = ModalSettings(damping=0.03, n_modes=7)
+    result = write_modal_run(scene, settings, 5, tmp_path / "m.nc", samples_per_period=40)
+    run = read_run(tmp_path / "m.nc")
+    assert run.attrs["model"] == "modal" and run.attrs["ramp_periods"] == 3.0
+    assert ModalSettings.from_dict(settings_from_attrs(run.attrs)) == settings
+    np.testing.assert_array_equal(run["eta"].values, result.eta)
+    assert run.sizes["time"] == 201

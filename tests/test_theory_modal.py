@@ -94,3 +94,13 @@ def test_blowup_is_flagged_not_silent():
     first_nan = np.argmax(np.isnan(res.eta[0]))
     assert first_nan > 0 and np.isnan(res.eta[:, first_nan:]).all()
     assert np.abs(res.beta[0, :first_nan]).max() <= 0.8
+
+
+def test_rk4_converges_at_fourth_order():
+    """Halving the step divides the error (against 1600 steps per period) by 2^4 = 16."""
+    scene = Scene.from_ratios(0.01, 0.9, ramp_periods=2.0)
+    runs = {n: integrate(scene, ModalSettings(damping=0.01, steps_per_period=n), 20, samples_per_period=50).eta
+            for n in (50, 100, 200, 1600)}
+    err = {n: np.abs(runs[n] - runs[1600]).max() for n in (50, 100, 200)}
+    assert err[50] / err[100] == pytest.approx(16, rel=0.1)
+    assert err[100] / err[200] == pytest.approx(16, rel=0.1)

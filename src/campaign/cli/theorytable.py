@@ -10,7 +10,8 @@ Every table carries ``validity`` (flags of ``campaign.theory.validity``, "ok" wh
 where the theory has an alternative reading (modal: the other form; duffing: the other m
 evaluation), the band ``eta_max_band_low`` / ``eta_max_band_high`` it spans. The table sits in
 the cli layer because it joins theory (computation), analysis (reduction) and io (schema).
-``modal_run_dataset`` turns one modal integration into a run file (model "modal").
+``modal_run_dataset`` turns one modal integration into a run file (model "modal"),
+``write_modal_run`` integrates a scene and writes that file.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from campaign.theory.linear import LINEAR_MODES, linear_eta_max, natural_frequen
 from campaign.theory.modal import FORMS, ModalResult, ModalSettings, integrate_many
 from campaign.theory.validity import DEFAULT_LIMITS, ValidityLimits, band, point_flags, relative_spread, resonance_ratios
 
-__all__ = ["linear_table", "duffing_table", "modal_table", "modal_run_dataset", "STEADY_REGIME"]
+__all__ = ["linear_table", "duffing_table", "modal_table", "modal_run_dataset", "write_modal_run", "STEADY_REGIME"]
 
 log = logging.getLogger(__name__)
 
@@ -186,6 +187,14 @@ def modal_run_dataset(scene: Scene, settings: ModalSettings, result: ModalResult
     """Run-file dataset (model "modal") of one integration; the settings make it reproducible."""
     return build_run_dataset(scene, "modal", result.time, result.eta, settings=settings.to_dict(),
                              status=result.status, extra_attrs={"start": "rest (beta = beta' = 0)"})
+
+
+def write_modal_run(scene: Scene, settings: ModalSettings, n_periods: float, path: Path,
+                    samples_per_period: int = 100) -> ModalResult:
+    """Integrate ``scene`` over ``n_periods`` and write its run file at ``path`` (atomic)."""
+    result = integrate_many([scene], settings, n_periods, samples_per_period)[0]
+    write_netcdf(modal_run_dataset(scene, settings, result), path)
+    return result
 
 
 def _reduce(scene: Scene, result: ModalResult, transient: float, method: str, probe_index: int | None):
