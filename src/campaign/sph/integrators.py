@@ -1,8 +1,9 @@
 """Time integrators, in a registry (``INTEGRATORS``: name -> class) that the settings validate against.
 
 An integrator advances the state (x, y, u, v, rho) by one step through ``system.rates(state, t)``
-(one right-hand-side evaluation, returning a Rates object) and ``system.choose_dt(rates)`` (the
-adaptive step from the rates at the start of the step). ``extra_state``/``restore`` carry whatever
+(one right-hand-side evaluation, returning a Rates object; an optional mode asks for the
+continuity or the momentum part only) and ``system.choose_dt(rates, state)`` (the adaptive step
+from the rates and state at the start of the step). ``extra_state``/``restore`` carry whatever
 the scheme keeps between steps, so a restart continues bit for bit.
 
 - ``rk4``: classical 4-stage Runge-Kutta (the reference study's scheme), 4 evaluations per step.
@@ -17,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from campaign.sph.rates import Rates
+from campaign.sph.sweeps import MODE_CONTINUITY, MODE_MOMENTUM
 
 __all__ = ["INTEGRATORS", "RK4", "Verlet"]
 
@@ -41,7 +43,7 @@ class RK4:
     def step(self, system, state, t):
         """Advance ``state`` (tuple of 5 arrays) from ``t``; returns (new state, dt, rates at t)."""
         k1 = system.rates(state, t)
-        dt = system.choose_dt(k1)
+        dt = system.choose_dt(k1, state)
         k2 = system.rates(_axpy(state, k1, 0.5 * dt), t + 0.5 * dt)
         k3 = system.rates(_axpy(state, k2, 0.5 * dt), t + 0.5 * dt)
         k4 = system.rates(_axpy(state, k3, dt), t + dt)
@@ -74,14 +76,14 @@ class Verlet:
         if self._last is None:
             self._last = system.rates(state, t)
         a = self._last
-        dt = system.choose_dt(a)
+        dt = system.choose_dt(a, state)
         uh = u + 0.5 * dt * a.du
         vh = v + 0.5 * dt * a.dv
-        mid = system.rates((x, y, uh, vh, rho), t + 0.5 * dt)
+        mid = system.rates((x, y, uh, vh, rho), t + 0.5 * dt, MODE_CONTINUITY)
         x1 = x + dt * mid.dx
         y1 = y + dt * mid.dy
         rho1 = rho + dt * mid.drho
-        end = system.rates((x1, y1, uh, vh, rho1), t + dt)
+        end = system.rates((x1, y1, uh, vh, rho1), t + dt, MODE_MOMENTUM)
         self._last = end
         return (x1, y1, uh + 0.5 * dt * end.du, vh + 0.5 * dt * end.dv, rho1), dt, a
 

@@ -14,7 +14,7 @@ from numba import njit, prange
 
 from campaign.sph.walls import build_ghosts, ghost_position
 
-__all__ = ["cell_lists", "candidate_lists", "brute_force_lists", "NeighbourLists"]
+__all__ = ["cell_lists", "candidate_lists", "brute_force_lists", "points_with_ghosts", "NeighbourLists"]
 
 
 @njit(cache=True)
@@ -112,7 +112,8 @@ def brute_force_lists(X, Y, n_fluid, radius):
 
 
 @njit(cache=True)
-def _ghost_points(x, y, parent, mx, my, length, height):
+def points_with_ghosts(x, y, parent, mx, my, length, height):
+    """Fluid-then-ghost positions (m) for a ghost list of ``build_ghosts``."""
     n = x.size
     X = np.empty(n + parent.size)
     Y = np.empty(n + parent.size)
@@ -156,7 +157,7 @@ class NeighbourLists:
     def rebuild(self, x: np.ndarray, y: np.ndarray) -> None:
         """Build ghosts and lists for the positions ``x, y`` (m) of the fluid particles."""
         self.parent, self.mx, self.my = build_ghosts(x, y, self.length, self.height, self.reach)
-        X, Y = _ghost_points(x, y, self.parent, self.mx, self.my, self.length, self.height)
+        X, Y = points_with_ghosts(x, y, self.parent, self.mx, self.my, self.length, self.height)
         self.start, self.nbr = candidate_lists(X, Y, x.size, self.reach, -self.reach, -self.reach, self.ncx, self.ncy)
         self.x_built = x.copy()
         self.y_built = y.copy()

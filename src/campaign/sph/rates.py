@@ -28,8 +28,8 @@ class Rates:
     @classmethod
     def empty(cls, n: int) -> "Rates":
         return cls(
-            dx=np.empty(n), dy=np.empty(n), du=np.empty(n), dv=np.empty(n), drho=np.empty(n),
-            lam=np.empty(n), surface=np.empty(n, np.int64), acc2=np.empty(n), numax=np.empty(n),
+            dx=np.zeros(n), dy=np.zeros(n), du=np.zeros(n), dv=np.zeros(n), drho=np.zeros(n),
+            lam=np.zeros(n), surface=np.zeros(n, np.int64), acc2=np.zeros(n), numax=np.zeros(n),
         )
 
     def as_dict(self) -> dict:

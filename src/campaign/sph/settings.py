@@ -107,7 +107,7 @@ class SPHSettings:
     cfl_force: float = 0.3
     cfl_viscous: float = 0.031
     dt_length: str = "support"
-    neighbour_skin: float = 0.0
+    neighbour_skin: float = 0.1
     startup: str = "tank_rest"
     probe_threshold: float = 0.5
     probe_step: float = 0.25
@@ -206,7 +206,6 @@ PRESETS = {
         "les": False,
         "van_driest": False,
         "cfl_acoustic": 0.4,
-        "neighbour_skin": 0.15,
     },
 }
 """Named presets: field values that differ from the defaults (the defaults are the reference)."""

@@ -26,7 +26,7 @@ from campaign.sph.probes import surface_heights
 from campaign.sph.rates import Rates
 from campaign.sph.settings import SPHSettings
 from campaign.sph.state import ParticleState, lattice
-from campaign.sph.sweeps import evaluate
+from campaign.sph.sweeps import MODE_ALL, evaluate
 from campaign.sph.terms.forcing import BodyForce
 from campaign.sph.timestep import TimeStepBound, time_step_bound
 from campaign.sph.walls import fill_extended
@@ -59,23 +59,23 @@ class _System:
         self.bound: TimeStepBound | None = None
         self.last_rates: Rates | None = None
 
-    def rates(self, state, t: float) -> Rates:
+    def rates(self, state, t: float, mode: int = MODE_ALL) -> Rates:
         x, y, u, v, rho = state
         self.nlist.update(x, y)
         fx, fy = self.sim.force(t)
         out = Rates.empty(x.size)
         nl = self.nlist
         m = self.sim.model
-        evaluate(x, y, u, v, rho, self.sim.mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy, m.prm, m.sw,
+        evaluate(x, y, u, v, rho, self.sim.mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy, m.prm, m.sw, mode,
                  out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax)
         self.evaluations += 1
         self.last_rates = out
         return out
 
-    def choose_dt(self, rates: Rates) -> float:
+    def choose_dt(self, rates: Rates, state) -> float:
         s = self.sim.settings
         m = self.sim.model
-        speed = math.sqrt(float(np.max(rates.dx**2 + rates.dy**2)))
+        speed = math.sqrt(float(np.max(state[2] ** 2 + state[3] ** 2)))
         bound = time_step_bound(m.dt_length, m.sound_speed, speed, math.sqrt(float(rates.acc2.max())),
                                 float(rates.numax.max()), s.cfl_acoustic, s.cfl_force, s.cfl_viscous)
         self.bound = bound

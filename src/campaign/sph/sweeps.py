@@ -32,7 +32,7 @@ from campaign.sph.terms.momentum import VISCOUS_K, pressure_pair, ql_momentum_pa
 from campaign.sph.terms.shifting import shift_rule, shift_weight
 from campaign.sph.walls import fill_extended
 
-__all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES"]
+__all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES", "MODE_ALL", "MODE_CONTINUITY", "MODE_MOMENTUM"]
 
 # float parameters
 P_H, P_R, P_RHO0, P_C0, P_NU, P_DELTA, P_CDELTA, P_CS, P_VDA, P_FILTER = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
@@ -43,6 +43,8 @@ S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT = 0, 1, 2, 3, 4, 5, 6, 7
 N_SW = 8
 
 DIFFUSION_CODES = {"none": 0, "molteni": 1, "antuono": 2, "les": 3}
+
+MODE_ALL, MODE_CONTINUITY, MODE_MOMENTUM = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
@@ -62,9 +64,12 @@ def _wall_distance(x, y, u, v, length, height):
 
 
 @njit(cache=True, parallel=True)
-def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
+def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw, mode,
              out_x, out_y, out_u, out_v, out_rho, lam, surface, acc2, numax):
     """Rates (dx/dt, dy/dt, du/dt, dv/dt, drho/dt) of the fluid particles into the ``out_*`` arrays.
+
+    ``mode``: MODE_ALL, MODE_CONTINUITY (only dx, dy, drho are filled) or MODE_MOMENTUM (only
+    du, dv, acc2, numax), for integrators that use part of an evaluation.
 
     Also fills ``lam`` (Marrone lambda), ``surface`` (1 on the free surface), ``acc2`` (|a|^2) and
     ``numax`` (largest diffusivity of the particle, m^2/s) for the time-step bounds.
@@ -210,6 +215,8 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     kart = rho0 * prm[P_ALPHA] * h * c0
     dhc = prm[P_DELTA] * h * c0
     tic = sw[S_TIC] != 0
+    do_cont = mode != MODE_MOMENTUM
+    do_mom = mode != MODE_CONTINUITY
     for i in prange(n):
         xi = X[i]
         yi = Y[i]
@@ -229,6 +236,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
         avy = 0.0
         aqx = 0.0
         aqy = 0.0
+        dmax = 0.0
         for q in range(start[i], start[i + 1]):
             j = nbr[q]
             dx = X[j] - xi
@@ -241,40 +249,48 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             vj = VOL[j]
             gx = -f * dx
             gy = -f * dy
-            cont += mass_pair(rhoi, U[j] + DUX[j] - uhi, V[j] + DUY[j] - vhi, gx, gy, vj)
-            if ql:
-                cont += ql_mass_pair(rhoi, RHO[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
-                qx, qy = ql_momentum_pair(ui, vi, U[j], V[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
-                aqx += qx
-                aqy += qy
-            if diff == 1:
-                dif += dhc * diffusion_molteni_pair(rhoi, RHO[j], f, vj)
-            elif diff == 2:
-                dif += dhc * diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
-            elif diff == 3:
-                dij = harmonic_mean(NUD[i], NUD[j])
-                if dij > 0.0:
-                    dif += dij * diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
-            fp = pressure_pair(pi_, P[j], tic) * vj
-            apx -= fp * gx
-            apy -= fp * gy
-            kmu = VISCOUS_K * (mu + 0.5 * rho0 * (NUT[i] + NUT[j])) + kart
-            pv = viscous_pair(kmu, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
-            avx += pv * gx
-            avy += pv * gy
-        out_x[i] = uhi
-        out_y[i] = vhi
-        out_rho[i] = cont + dif
-        ax = (apx + avx + rho0 * aqx) / rhoi + fx
-        ay = (apy + avy + rho0 * aqy) / rhoi + fy
-        out_u[i] = ax
-        out_v[i] = ay
-        acc2[i] = ax * ax + ay * ay
-        nmax = nu + NUT[i]
-        if diff == 3 and NUD[i] > nmax:
-            nmax = NUD[i]
-        if (diff == 1 or diff == 2) and dhc > nmax:
-            nmax = dhc
-        if kart / (VISCOUS_K * rho0) > nmax:
-            nmax = kart / (VISCOUS_K * rho0)
-        numax[i] = nmax
+            if do_cont:
+                cont += mass_pair(rhoi, U[j] + DUX[j] - uhi, V[j] + DUY[j] - vhi, gx, gy, vj)
+                if ql:
+                    cont += ql_mass_pair(rhoi, RHO[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
+                if diff == 1:
+                    dif += diffusion_molteni_pair(rhoi, RHO[j], f, vj)
+                elif diff == 2:
+                    dif += diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
+                elif diff == 3:
+                    dij = harmonic_mean(NUD[i], NUD[j])
+                    if dij > 0.0:
+                        dif += dij * diffusion_antuono_pair(rhoi, RHO[j], GRX[i], GRY[i], GRX[j], GRY[j], dx, dy, f, vj)
+            if do_mom:
+                if ql:
+                    qx, qy = ql_momentum_pair(ui, vi, U[j], V[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
+                    aqx += qx
+                    aqy += qy
+                fp = pressure_pair(pi_, P[j], tic) * vj
+                apx -= fp * gx
+                apy -= fp * gy
+                nut = 0.5 * (NUT[i] + NUT[j])
+                if diff == 3:
+                    dmax = max(dmax, harmonic_mean(NUD[i], NUD[j]))
+                kmu = VISCOUS_K * (mu + rho0 * nut) + kart
+                pv = viscous_pair(kmu, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
+                avx += pv * gx
+                avy += pv * gy
+        if do_cont:
+            out_x[i] = uhi
+            out_y[i] = vhi
+            out_rho[i] = cont + (dhc * dif if diff == 1 or diff == 2 else dif)
+        if do_mom:
+            ax = (apx + avx + rho0 * aqx) / rhoi + fx
+            ay = (apy + avy + rho0 * aqy) / rhoi + fy
+            out_u[i] = ax
+            out_v[i] = ay
+            acc2[i] = ax * ax + ay * ay
+            nmax = nu + NUT[i]
+            if dmax > nmax:
+                nmax = dmax
+            if (diff == 1 or diff == 2) and dhc > nmax:
+                nmax = dhc
+            if kart / (VISCOUS_K * rho0) > nmax:
+                nmax = kart / (VISCOUS_K * rho0)
+            numax[i] = nmax

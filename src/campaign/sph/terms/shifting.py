@@ -16,8 +16,12 @@ __all__ = ["shift_weight", "shift_rule"]
 
 @njit(cache=True, inline="always")
 def shift_weight(w_ij, w_dr, rt, nt):
-    """1 + R_t (W_ij / W(dr))^n_t: the anti-clustering weight of one pair."""
-    return 1.0 + rt * (w_ij / w_dr) ** nt
+    """1 + R_t (W_ij / W(dr))^n_t: the anti-clustering weight of one pair (integer n_t >= 1)."""
+    t = w_ij / w_dr
+    p = t
+    for _ in range(nt - 1):
+        p *= t
+    return 1.0 + rt * p
 
 
 @njit(cache=True, inline="always")
