@@ -66,6 +66,7 @@ def _steady_attrs() -> dict:
         "window_definition": "steady state of the theory: no time window",
         "maxima_method": "steady_state",
         "maxima_definition": "maximum of the steady periodic eta over one forcing period; std = 0",
+        "n_maxima_definition": "1 where the steady prediction exists, 0 where it does not",
     }
 
 

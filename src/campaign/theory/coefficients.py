@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from campaign.errors import InputError
 
@@ -149,8 +150,6 @@ def critical_depth_ratio(m_at_ratio: float = 1.0) -> float:
     (1.0: at the natural frequency, the classical Duffing/Tadjbakhsh-Keller reading, 0.33680).
     The result is independent of L and g: m/sigma1^2 depends on h/L only, times 1/L^2.
     """
-    from scipy.optimize import brentq
-
     if not (math.isfinite(m_at_ratio) and 0.5 < m_at_ratio < 1.5):
         raise InputError("m_at_ratio", m_at_ratio, "must be a frequency ratio sigma/sigma1 in (0.5, 1.5)")
 

@@ -151,7 +151,7 @@ def linear_series(scene: Scene, time, damping: float = 0.0, start: str = "rest",
 
     beta, _ = steady(t)
     if start != "steady":
-        t0 = scene.sway.ramp_duration if start == "rest" or scene.sway.ramp_periods > 0 else 0.0
+        t0 = scene.sway.ramp_duration  # 0 without a ramp
         if scene.sway.ramp_periods > 0:
             inside = t < t0
             b_ramp, b0, v0 = _ramp_state(scene, sigma, P, damping, t[inside])
