@@ -119,3 +119,50 @@ class _no_raise:
 
     def __exit__(self, *exc):
         return False
+
+
+class _Stream:
+    def __init__(self, tty):
+        self.tty, self.text = tty, []
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, text):
+        self.text.append(text)
+
+    def flush(self):
+        pass
+
+
+def _feed(reporter, n=101):
+    from campaign.runner import ProgressInfo
+
+    for k in range(n):
+        reporter(ProgressInfo(time=10.0 * k / (n - 1), t_end=10.0, steps=20 * k, wall=0.1 * k + 0.01))
+    reporter.close()
+
+
+def test_progress_log_lines_every_few_percent_and_quiet(caplog):
+    from campaign.cli.progress import ProgressReporter, format_duration
+
+    with caplog.at_level("INFO", logger="campaign.progress"):
+        _feed(ProgressReporter(stream=_Stream(tty=False), every_percent=10.0))
+    lines = [r.getMessage() for r in caplog.records if r.name == "campaign.progress"]
+    assert len(lines) == 11  # 0, 10, ..., 100 %
+    assert lines[5].startswith("t = 5 of 10 s (50%)") and "steps/s" in lines[5] and "ETA" in lines[5]
+    caplog.clear()
+    stream = _Stream(tty=True)
+    with caplog.at_level("INFO", logger="campaign.progress"):
+        _feed(ProgressReporter(quiet=True, stream=stream))
+    assert not caplog.records and not stream.text
+    assert format_duration(3725) == "1h02m05s" and format_duration(65) == "1m05s" and format_duration(4.2) == "4s"
+
+
+def test_progress_bar_on_a_terminal():
+    from campaign.cli.progress import ProgressReporter
+
+    stream = _Stream(tty=True)
+    _feed(ProgressReporter(stream=stream))
+    text = "".join(stream.text)
+    assert "10.000/10.000 s 100%" in text and "steps/s" in text and "ETA" in text

@@ -18,7 +18,10 @@ import numpy as np
 import pytest
 
 from campaign.cli import main
+from campaign.config import build_run_config, build_run_controls
+from campaign.errors import InputError
 from campaign.io import read_checkpoint, read_run, read_snapshots, read_status
+from campaign.runner import config_from_run_file
 
 pytest.importorskip("campaign.sph.solver")
 
@@ -76,6 +79,21 @@ def test_sph_run_file_schema_and_attributes(short_run):
     assert a["simulated_time"] == pytest.approx(0.2 * a["period"], rel=1e-12)
     assert not short_run.with_name("short.nc.ckpt").exists()
     assert read_status(short_run.with_name("short.status.json"))["status"] == "ok"
+    # the file alone gives back the configuration (campaign run --from)
+    options = {"model": "sph", "resolution": 10, "amplitude": 0.01, "period_ratio": 1.044, "periods": 0.2}
+    assert config_from_run_file(short_run) == build_run_config(options)
+    assert a["fingerprint"] == build_run_config(options).fingerprint()
+
+
+def test_sph_controls_check_snapshot_times():
+    config = build_run_config({"model": "sph", "resolution": 10, "amplitude": 0.01, "period_ratio": 1.0,
+                               "periods": 2})
+    controls = build_run_controls(config, snapshots=[0.5], snapshot_every=config.scene.sway.period)
+    np.testing.assert_allclose(controls.snapshot_times, [0.0, 0.5, config.scene.sway.period, config.duration])
+    with pytest.raises(InputError, match="--snapshots"):
+        build_run_controls(config, snapshots=[config.duration * 1.01])
+    with pytest.raises(InputError, match="sph.resolution"):
+        build_run_config({"model": "sph", "resolution": 2, "amplitude": 0.01, "period_ratio": 1.0})
 
 
 def test_snapshots_hold_the_hydrostatic_start_and_draw(short_run, tmp_path, capsys):

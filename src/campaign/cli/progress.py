@@ -7,11 +7,13 @@ percent says the same. ``quiet`` turns both off.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import sys
-from typing import TextIO
+from typing import ContextManager, TextIO
 
 from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
 
 from campaign.runner import ProgressInfo
 
@@ -30,6 +32,16 @@ def format_duration(seconds: float) -> str:
     return f"{h}h{m:02d}m{s:02d}s" if h else (f"{m}m{s:02d}s" if m else f"{s}s")
 
 
+class _Bar(tqdm):
+    """tqdm with a free-text ``info`` field in its bar format (tqdm's own postfix adds a comma)."""
+
+    info = ""
+
+    @property
+    def format_dict(self):
+        return {**super().format_dict, "info": self.info}
+
+
 class ProgressReporter:
     """Callable taking ProgressInfo; call ``close()`` when the run ends."""
 
@@ -39,7 +51,7 @@ class ProgressReporter:
         self.interactive = bool(getattr(self.stream, "isatty", lambda: False)())
         self.every = every_percent
         self.next_percent = 0.0
-        self.bar: tqdm | None = None
+        self.bar: _Bar | None = None
         self.first_steps: int | None = None
 
     def _rates(self, info: ProgressInfo) -> tuple[float, float]:
@@ -58,15 +70,22 @@ class ProgressReporter:
         percent = 100.0 * min(info.time / info.t_end, 1.0)
         if self.interactive:
             if self.bar is None:
-                self.bar = tqdm(total=round(info.t_end, 6), initial=round(info.resumed_at, 6), unit="s",
+                self.bar = _Bar(total=round(info.t_end, 6), initial=round(info.resumed_at, 6), unit="s",
                                 desc="simulated", file=self.stream, dynamic_ncols=True,
-                                bar_format="{desc} {n:.3f}/{total:.3f} s {percentage:3.0f}%|{bar}| {postfix}")
+                                bar_format="{desc} {n:.3f}/{total:.3f} s {percentage:3.0f}%|{bar}| {info}")
             self.bar.n = round(min(info.time, info.t_end), 6)
-            self.bar.set_postfix_str(f"{steps_per_s:.0f} steps/s, ETA {format_duration(eta)}", refresh=True)
+            self.bar.info = f"{steps_per_s:.0f} steps/s, ETA {format_duration(eta)}"
+            self.bar.refresh()
         elif percent >= self.next_percent:
             log.info("t = %.4g of %.4g s (%.0f%%), %d steps, %.0f steps/s, ETA %s",
                      info.time, info.t_end, percent, info.steps, steps_per_s, format_duration(eta))
             self.next_percent = (int(percent // self.every) + 1) * self.every
+
+    def redirect_logging(self) -> ContextManager:
+        """While the bar is shown, log records go through tqdm.write so they do not break the bar."""
+        if self.interactive and not self.quiet:
+            return logging_redirect_tqdm()
+        return contextlib.nullcontext()
 
     def close(self) -> None:
         if self.bar is not None:

@@ -115,7 +115,8 @@ def main(args: argparse.Namespace) -> int:
 
     previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
-        outcome = run_scene(config, args.out, controls, progress=reporter)
+        with reporter.redirect_logging():
+            outcome = run_scene(config, args.out, controls, progress=reporter)
     except RunInterrupted as exc:
         reporter.close()
         print(f"campaign run: interrupted: {exc}", file=sys.stderr)
