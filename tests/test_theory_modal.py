@@ -104,3 +104,35 @@ def test_rk4_converges_at_fourth_order():
     err = {n: np.abs(runs[n] - runs[1600]).max() for n in (50, 100, 200)}
     assert err[50] / err[100] == pytest.approx(16, rel=0.1)
     assert err[100] / err[200] == pytest.approx(16, rel=0.1)
+
+
+def _wefd(result, period_samples=100, transient=80):
+    """Mean of the per-period maxima after ``transient`` periods (samples aligned with periods)."""
+    eta = result.eta[:, transient * period_samples:-1]
+    return eta.reshape(eta.shape[0], -1, period_samples).max(axis=2).mean(axis=1)
+
+
+def test_form_spread_reproduces_the_theory_note():
+    """theory.md 6, h/L = 0.35, A/L = 0.01 (xi = 0.01, 100 periods, 80 transient): the two forms agree
+    within 1.2% at the wall probes for |T/T1 - 1| >= 0.06, and their eta5 WEFD peaks sit on opposite
+    sides of T1 (the implicit one at 0.98)."""
+    off = (0.7, 0.8, 0.9, 0.94, 1.06, 1.1, 1.2)
+    near = np.round(np.arange(0.95, 1.0501, 0.01), 3)
+    scenes = [Scene.from_ratios(0.01, r) for r in off + tuple(near)]
+    runs = {f: integrate_many(scenes, ModalSettings(damping=0.01, form=f), 100) for f in ("implicit", "explicit")}
+    wefd = {f: np.array([_wefd(r) for r in runs[f]]) for f in runs}
+    walls = [0, 1, 3, 4]
+    rel = np.abs(wefd["explicit"][: len(off), walls] / wefd["implicit"][: len(off), walls] - 1)
+    assert rel.max() < 0.012
+    peak = {f: near[np.argmax(wefd[f][len(off):, 1])] for f in wefd}
+    assert peak["implicit"] == 0.98 and peak["explicit"] > 1.0
+
+
+def test_doubling_frequency_example_of_the_theory_note():
+    """theory.md 8: xi = 0.01, A/L = 0.03, T/T1 = 1.28 (near 2 T2), eta5: Hann amplitude spectrum
+    peaks at f* = 1, 2, 3 of 0.048, 0.072, 0.012 (quoted to 3 decimals)."""
+    run = integrate(Scene.from_ratios(0.03, 1.28), ModalSettings(damping=0.01), 200)
+    e = run.eta[1, 100 * 100:200 * 100]
+    w = np.hanning(e.size)
+    amp = np.abs(np.fft.rfft((e - e.mean()) * w)) * 2 / w.sum()
+    np.testing.assert_allclose(amp[[100, 200, 300]], [0.048, 0.072, 0.012], atol=5e-4)
