@@ -1,11 +1,13 @@
 """WEFD table of a campaign: every run file reduced with xarray + dask into one table.
 
-``reduce_campaign`` opens all run files with ``xarray.open_mfdataset`` (netCDF4 engine, files
-opened and preprocessed in parallel, no index built on ``time``) and combines them by their
-scalar coordinates (amplitude, period_ratio) with every combine option explicit. The
-preprocessing turns each file into a lazy per-run reduction (one dask task per file that reads
-that file's series, takes its maxima and labels its regime), so a run's series is in memory only
-while its task runs: peak memory does not grow with the number of files. A run whose ``status``
+``reduce_campaign`` opens all run files with ``xarray.open_mfdataset`` (netCDF4 engine, no index
+built on ``time``, so opening reads metadata only) and combines them by their scalar coordinates
+(amplitude, period_ratio) with every combine option explicit. The preprocessing turns each file
+into a lazy per-run reduction (one dask task per file that reads that file's series, takes its
+maxima and labels its regime), so a run's series is in memory only while its task runs: peak
+memory does not grow with the number of files. Files are opened one after the other
+(``parallel=False``): opening netCDF files from several threads at once crashes netCDF-C/HDF5;
+reads inside the tasks are serialised by xarray's HDF5 lock, the computation is parallel. A run whose ``status``
 attribute is not "ok" is not read: its point gets NaN statistics, ``n_maxima`` = 0, the regime
 ``unclassified`` and its status in the table's ``status`` variable. Mixed models are allowed;
 ``model`` says which produced each point. The runs must form a full (amplitude x period_ratio)
@@ -18,7 +20,6 @@ benchmark baseline).
 from __future__ import annotations
 
 import logging
-import threading
 from pathlib import Path
 from typing import Iterable
 
@@ -135,7 +136,6 @@ class _Preprocess:
         self.options = (transient_periods, method, thresholds)
         self.probe = probe
         self.seen: list[tuple[str, float, float, tuple]] = []
-        self._lock = threading.Lock()
 
     def __call__(self, ds: xr.Dataset) -> xr.Dataset:
         source = ds.encoding.get("source", "?")
@@ -143,8 +143,7 @@ class _Preprocess:
         if missing or "eta" not in ds:
             raise RunFileError(f"run file {source} lacks {', '.join(missing) or 'the variable eta'}")
         amplitude, ratio = float(ds["amplitude"].values), float(ds["period_ratio"].values)
-        with self._lock:
-            self.seen.append((source, amplitude, ratio, tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)))
+        self.seen.append((source, amplitude, ratio, tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)))
         index = run_probe_index(ds, self.probe)
         n_probes = ds.sizes["probe"]
         status = str(ds.attrs["status"])
@@ -215,9 +214,9 @@ def reduce_campaign(
     prep = _Preprocess(transient_periods, method, probe, thresholds)
     with dask.config.set(scheduler=scheduler, num_workers=workers):
         try:
-            combined = xr.open_mfdataset(
+            lazy = xr.open_mfdataset(
                 [str(f) for f in files], engine="netcdf4", chunks={}, create_default_indexes=False,
-                preprocess=prep, parallel=True, combine="by_coords", compat="equals", data_vars="all",
+                preprocess=prep, parallel=False, combine="by_coords", compat="equals", data_vars="all",
                 coords="different", join="exact", combine_attrs="drop_conflicts",
             )
         except ValueError as exc:
@@ -226,8 +225,11 @@ def reduce_campaign(
                 f"the {len(files)} run files do not combine into one (amplitude x period_ratio) grid "
                 f"with the same probes: {exc}"
             ) from exc
-        prep.diagnose()
-        combined = combined.compute()
+        try:
+            prep.diagnose()
+            combined = lazy.compute()
+        finally:
+            lazy.close()
     table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
     if out is not None:
         write_wefd(table, out, csv=csv)

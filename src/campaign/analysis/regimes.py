@@ -32,10 +32,11 @@ import numpy as np
 from scipy.ndimage import median_filter
 
 from campaign.analysis.spectra import (
+    FREE_MODE_LIMIT,
     Segment,
     Spectrum,
     amplitude_spectrum,
-    free_mode_ratio,
+    free_mode_check,
     line_amplitudes,
     spectral_segment,
     stroboscopic_section,
@@ -88,7 +89,7 @@ class RegimeThresholds:
     forced lines (Ueda's attractor x'' + 0.05 x' + x^3 = 7.5 cos t measures 0.20-0.27 over 60-120
     periods), while quasi-periodic and periodic signals with 2% noise stay below 0.002.
     """
-    free_mode_ratio: float = 0.01
+    free_mode_ratio: float = FREE_MODE_LIMIT
     """A(f1*)/A(1) from which the free mode counts as not decayed (transient)."""
     line_contrast: float = 30.0
     """Least ratio of a discrete line's power to the running median of the power around it."""
@@ -178,19 +179,20 @@ def classify_segment(segment: Segment, period_ratio: float, thresholds: RegimeTh
     th = thresholds
     spectrum = amplitude_spectrum(segment)
     power, total, background = _energies(spectrum, th)
-    amps = line_amplitudes(segment, spectrum, period_ratio)
+    amps = line_amplitudes(spectrum)
     a1 = amps["A(1)"]
     scale = float(segment.eta.max() - segment.eta.min())
     _, strobe, _ = stroboscopic_section(segment)
-    ratio, separable = free_mode_ratio(segment, spectrum, period_ratio)
+    free = free_mode_check(segment, spectrum, period_ratio, th.free_mode_ratio)
     features: dict = {
         "n_periods": segment.n_periods,
         "resolution_fstar": spectrum.resolution,
         "signal_range": scale,
         "background_fraction": background / total if total > 0 else 0.0,
         **amps,
-        "free_mode_ratio": ratio,
-        "free_mode_separable": separable,
+        "A(f1)": free.amplitude,
+        "free_mode_ratio": free.ratio,
+        "free_mode_separable": free.separable,
         "harmonic_ratio": max(amps["A(2)"], amps["A(3)"]) / a1 if a1 > 0 else math.inf,
         "doubling_ratio": amps["A(2)"] / a1 if a1 > 0 else math.inf,
     }
@@ -205,7 +207,7 @@ def classify_segment(segment: Segment, period_ratio: float, thresholds: RegimeTh
 
     if features["background_fraction"] > th.chaotic_background:
         return result("chaotic", f"background_fraction > {th.chaotic_background:g}")
-    if ratio >= th.free_mode_ratio:
+    if not free.steady:
         return result("transient", f"free_mode_ratio >= {th.free_mode_ratio:g}")
     for q in (1, 2, 3):
         if features[f"line_fraction_q{q}"] > th.periodic_line_fraction and features[f"strobe_spread_q{q}"] < th.strobe_spread:

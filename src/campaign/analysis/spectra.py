@@ -7,11 +7,13 @@ transient), so that f* = 1/2, 1/3 and 2/3 fall on frequency bins; its resolution
 amplitude is normalised by the window's sum, so a sine of amplitude a on a bin reads a.
 
 The amplitude "at" a frequency f* is the largest amplitude within one bin of it (a Hann line on a
-bin spreads over +-1 bin). The free-mode component is the largest Hann amplitude, evaluated every
-1/8 bin, within max(2 bins, 3% of f1*) of f1* = T/T1 (the nonlinear natural frequency shifts with
-amplitude), leaving out frequencies within 2 bins of the forced lines m/q (q = 1, 2, 3); it must be below
-``FREE_MODE_LIMIT`` of the f* = 1 amplitude for the window to count as steady. When no bin is left
-(f1* on a forced line) the check cannot tell, says so, and the window counts as steady.
+bin spreads over +-1 bin). The free-mode component is measured on a flat-top-windowed spectrum
+(no scalloping: a line between bins reads its amplitude to 0.1%; main lobe +-5 bins, sidelobes
+below 1e-4) as its largest amplitude within max(5 bins, 3% of f1*) of f1* = T/T1 (the nonlinear
+natural frequency shifts with amplitude), leaving out the bins within 5 bins of the forced lines
+m/q (q = 1, 2, 3). It must be below ``FREE_MODE_LIMIT`` of the f* = 1 amplitude for the window to
+count as steady. When no bin is left (f1* within 5 bins of a forced line: a short window or T
+near T1) the check cannot tell, says so (``separable`` false) and the window counts as steady.
 
 Phase maps use d eta/dt by centred differences; the stroboscopic (Poincare) section samples eta
 and d eta/dt at t_s + kT (t_s the start of the spectral window) by linear interpolation.
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
+from scipy.signal.windows import flattop
 
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS, check_uniform, select_window
 from campaign.errors import InputError
@@ -36,11 +39,14 @@ __all__ = [
     "spectral_segment",
     "amplitude_spectrum",
     "line_amplitudes",
-    "free_mode_amplitude",
-    "free_mode_ratio",
+    "FreeMode",
+    "free_mode_check",
     "phase_map",
     "stroboscopic_section",
 ]
+
+_FLATTOP_HALFWIDTH = 5
+"""Half width of the flat-top window's main lobe (bins): beyond it a line leaks less than 1e-4."""
 
 FREE_MODE_LIMIT = 0.01
 """The free-mode amplitude at f1* must be below this fraction of the f* = 1 amplitude (steady window)."""
@@ -121,11 +127,9 @@ def amplitude_spectrum(segment: Segment) -> Spectrum:
     return Spectrum(np.arange(amp.size) * resolution, amp, resolution, segment.n_periods)
 
 
-def line_amplitudes(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> dict[str, float]:
-    """Amplitudes at the tracked lines (keys ``A(1)``, ``A(1/2)`` ...) and at f1* (``A(f1)``)."""
-    out = {f"A({line})": spectrum.at(float(line)) for line in TRACKED_LINES}
-    out["A(f1)"] = free_mode_amplitude(segment, spectrum, first_natural_fstar)[0]
-    return out
+def line_amplitudes(spectrum: Spectrum) -> dict[str, float]:
+    """Amplitudes at the tracked lines, keyed ``A(1)``, ``A(2)``, ``A(1/2)`` ..."""
+    return {f"A({line})": spectrum.at(float(line)) for line in TRACKED_LINES}
 
 
 def _forced_mask(fstar: np.ndarray, resolution: float, halfwidth: float) -> np.ndarray:
@@ -137,37 +141,39 @@ def _forced_mask(fstar: np.ndarray, resolution: float, halfwidth: float) -> np.n
     return mask
 
 
-def _hann_amplitude(segment: Segment, fstars: np.ndarray) -> np.ndarray:
-    """Hann-windowed amplitude of the segment at arbitrary f* (no bin scalloping)."""
+@dataclass(frozen=True)
+class FreeMode:
+    """The free-mode check: amplitude near f1*, its ratio to A(1), whether it was measurable, steady."""
+
+    amplitude: float
+    ratio: float
+    separable: bool
+    steady: bool
+
+
+def _flattop_spectrum(segment: Segment) -> np.ndarray:
+    """Amplitude spectrum with a periodic flat-top window: amplitudes within 0.1% wherever a line falls."""
     x = segment.eta - segment.eta.mean()
-    n = x.size
-    w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
-    phase = np.exp(-2j * np.pi * np.outer(fstars, np.arange(n)) * (segment.step / segment.period))
-    return 2.0 * np.abs(phase @ (w * x)) / w.sum()
+    w = flattop(x.size, sym=False)
+    return 2.0 * np.abs(np.fft.rfft(w * x)) / w.sum()
 
 
-def free_mode_amplitude(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
-    """Largest amplitude near f1* off the forced lines, and whether any frequency was left to measure it.
-
-    Evaluated on a grid of 1/8 bin (a line between bins is read at full height).
-    """
+def free_mode_check(
+    segment: Segment, spectrum: Spectrum, first_natural_fstar: float, limit: float = FREE_MODE_LIMIT
+) -> FreeMode:
+    """Largest amplitude near f1* off the forced lines, against ``limit`` times A(1) (module docstring)."""
     if not (math.isfinite(first_natural_fstar) and first_natural_fstar > 0):
         raise InputError("first_natural_period", first_natural_fstar, "T/T1 must be a finite number > 0")
-    half = max(2.0 * spectrum.resolution, 0.03 * first_natural_fstar)
-    grid = np.arange(first_natural_fstar - half, first_natural_fstar + half + 1e-12, spectrum.resolution / 8)
-    grid = grid[(grid > 2.0 * spectrum.resolution) & ~_forced_mask(grid, spectrum.resolution, 2.0)]
-    if grid.size == 0:
-        return 0.0, False
-    return float(_hann_amplitude(segment, grid).max()), True
-
-
-def free_mode_ratio(segment: Segment, spectrum: Spectrum, first_natural_fstar: float) -> tuple[float, bool]:
-    """Free-mode amplitude over the f* = 1 amplitude, and whether it could be measured."""
-    amp, separable = free_mode_amplitude(segment, spectrum, first_natural_fstar)
+    res = spectrum.resolution
+    half = max(_FLATTOP_HALFWIDTH * res, 0.03 * first_natural_fstar)
+    band = np.flatnonzero((np.abs(spectrum.fstar - first_natural_fstar) <= half) & (spectrum.fstar > _FLATTOP_HALFWIDTH * res))
+    band = band[~_forced_mask(spectrum.fstar[band], res, _FLATTOP_HALFWIDTH)]
+    if band.size == 0:
+        return FreeMode(0.0, 0.0, False, True)
+    free = float(_flattop_spectrum(segment)[band].max())
     forced = spectrum.at(1.0)
-    if forced <= 0.0:
-        return (math.inf if amp > 0 else 0.0), separable
-    return amp / forced, separable
+    ratio = free / forced if forced > 0 else (math.inf if free > 0 else 0.0)
+    return FreeMode(free, ratio, True, ratio < limit)
 
 
 def phase_map(segment: Segment) -> tuple[np.ndarray, np.ndarray]:
