@@ -170,6 +170,7 @@ def _assert_same_run(whole, out):
     for name in ("time", "x", "y", "u", "v", "p", "rho"):
         np.testing.assert_array_equal(sa[name].values, sb[name].values, err_msg=name)
     assert not out.with_name(out.name + ".ckpt").exists()
+    assert not [p.name for p in out.parent.iterdir() if p.name.startswith(".")]  # no temporaries left behind
 
 
 def test_killed_run_resumes_bit_for_bit_and_refuses_a_foreign_checkpoint(whole_run, tmp_path, capsys):

@@ -28,7 +28,15 @@ from campaign import __version__
 from campaign.errors import CheckpointError
 from campaign.io.atomic import write_atomic
 
-__all__ = ["Checkpoint", "checkpoint_path", "write_checkpoint", "read_checkpoint", "load_checkpoint_for", "record_differences"]
+__all__ = [
+    "Checkpoint",
+    "checkpoint_path",
+    "write_checkpoint",
+    "read_checkpoint",
+    "load_checkpoint_for",
+    "record_differences",
+    "remove_checkpoint",
+]
 
 FORMAT = "campaign-checkpoint-1"
 _SCALARS = {"int": int, "float": float, "bool": bool, "str": str}
@@ -180,3 +188,11 @@ def load_checkpoint_for(path: str | Path, fingerprint: str, record: Mapping[str,
             "refusing to continue it: remove it or pass --restart"
         )
     return ckpt
+
+
+def remove_checkpoint(path: str | Path) -> None:
+    """Delete a checkpoint (once its run file is written) and the temporaries killed writers left."""
+    path = Path(path)
+    path.unlink(missing_ok=True)
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):
+        stale.unlink(missing_ok=True)

@@ -20,7 +20,7 @@ from typing import Any
 from campaign.config import RunConfig, RunControls, build_run_config, settings_from_dict
 from campaign.errors import InputError, RunFileError
 from campaign.io.atomic import ensure_writable_folder
-from campaign.io.checkpoint import checkpoint_path
+from campaign.io.checkpoint import checkpoint_path, remove_checkpoint
 from campaign.io.runfile import build_run_dataset, read_run, scene_from_attrs, settings_from_attrs, write_netcdf
 from campaign.io.snapshots import build_snapshot_dataset, snapshot_path, write_pvd, write_snapshots
 from campaign.io.status import status_path, write_status
@@ -145,7 +145,7 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
     snap = _write_snapshots(config, out, result, controls.vtk)
     record = {"status": result.status, "model": config.model, "run_file": out.name, **attrs}
     spath = write_status(status_path(out), record)
-    checkpoint_path(out).unlink(missing_ok=True)
+    remove_checkpoint(checkpoint_path(out))
     if result.status == "ok":
         log.info("%s run done: %s (%d steps, %.1f s wall)", config.model, out, result.steps, wall)
     else:

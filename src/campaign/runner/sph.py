@@ -189,7 +189,14 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         snapshots, wall_before = [], 0.0
     driver = _Driver(config, controls, ckpt_path, progress, snapshots, wall_before, float(sim.time))
     taken = {s["requested"] for s in snapshots}
-    pending = [(sample, t) for sample, t in _snapshot_samples(config, controls) if t not in taken]
+    pending = []
+    for sample, requested in _snapshot_samples(config, controls):
+        if requested in taken:
+            continue
+        if sample < sim.time:
+            log.warning("snapshot at t = %.6g s skipped: the run resumed from t = %.6g s", requested, sim.time)
+            continue
+        pending.append((sample, requested))
     status, failure = "ok", None
     try:
         driver(sim)
