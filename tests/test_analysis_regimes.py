@@ -87,8 +87,8 @@ def test_undecayed_free_mode_is_transient(noise):
     assert classify(TIME, _noisy(decaying, noise), T, T1, TRANSIENT).label == "transient"
     decayed = forced + 0.3 * np.exp(-TIME / (2 * T)) * free  # 0.3 e^-10 at the window's start
     assert classify(TIME, _noisy(decayed, noise), T, T1, TRANSIENT).label == "periodic-monochromatic"
-    # f1* = 0.98 lies within the 5-bin lobe of f* = 1 (bin 1/138): the check cannot tell, and says so
-    near = classify(TIME, _noisy(forced, noise), T, T / 0.98, TRANSIENT)
+    # at resonance (f1* = 1) the whole band lies in the 5-bin lobe of f* = 1: the check cannot tell, and says so
+    near = classify(TIME, _noisy(forced, noise), T, T, TRANSIENT)
     assert near.label == "periodic-monochromatic" and near.features["free_mode_separable"] is False
 
 
