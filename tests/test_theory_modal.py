@@ -42,6 +42,16 @@ def test_tiny_amplitude_reproduces_linear_theory(form):
     np.testing.assert_allclose(result.eta, mode_shapes(15, scene.probe_positions, 1.0) @ result.beta, atol=1e-18)
 
 
+def test_mode_truncation_of_the_default_is_converged_at_the_wall():
+    """Modes 4.. are linear: the default n_modes gives eta5 and eta1 WEFD within 0.2% and 0.5% of
+    201 modes (A/L = 0.01, T/T1 = 0.7, xi = 0.01); 15 modes are 1-2% off there."""
+    scene = Scene.from_ratios(0.01, 0.7)
+    default, fine = (integrate(scene, ModalSettings(damping=0.01, n_modes=n), 100)
+                     for n in (ModalSettings().n_modes, 201))
+    a, b = _wefd(default), _wefd(fine)
+    assert abs(a[1] / b[1] - 1) < 2e-3 and abs(a[0] / b[0] - 1) < 5e-3
+
+
 def test_small_amplitude_within_two_percent_of_linear_at_eta5():
     """A/L = 0.001, T = 1.5 T1 (issue 2 test): the modal WEFD at eta5 (damped, after the transient)
     lies within 2% of the converged steady linear eta_max, and the undamped series from rest within
@@ -63,7 +73,7 @@ def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
     ratios = (0.9, 1.1)
     scenes = [Scene.from_ratios(0.001, r) for r in ratios]
     for form in ("implicit", "explicit"):
-        for r, res in zip(ratios, integrate_many(scenes, ModalSettings(damping=0.01, form=form), 300)):
+        for r, res in zip(ratios, integrate_many(scenes, ModalSettings(damping=0.01, form=form, n_modes=15), 300)):
             tail = res.beta[0, -2000:]          # last 20 periods, 100 samples each
             a_ode = abs(np.fft.rfft(tail)[20]) / 1000
             sb = secular_branches(coeffs, 0.001, [r], 0.01)
@@ -115,11 +125,12 @@ def _wefd(result, period_samples=100, transient=80):
 def test_form_spread_reproduces_the_theory_note():
     """theory.md 6, h/L = 0.35, A/L = 0.01 (xi = 0.01, 100 periods, 80 transient): the two forms agree
     within 1.2% at the wall probes for |T/T1 - 1| >= 0.06, and their eta5 WEFD peaks sit on opposite
-    sides of T1 (the implicit one at 0.98)."""
+    sides of T1 (the implicit one at 0.98). 15 modes, as in the note."""
     off = (0.7, 0.8, 0.9, 0.94, 1.06, 1.1, 1.2)
     near = np.round(np.arange(0.95, 1.0501, 0.01), 3)
     scenes = [Scene.from_ratios(0.01, r) for r in off + tuple(near)]
-    runs = {f: integrate_many(scenes, ModalSettings(damping=0.01, form=f), 100) for f in ("implicit", "explicit")}
+    runs = {f: integrate_many(scenes, ModalSettings(damping=0.01, form=f, n_modes=15), 100)
+            for f in ("implicit", "explicit")}
     wefd = {f: np.array([_wefd(r) for r in runs[f]]) for f in runs}
     walls = [0, 1, 3, 4]
     rel = np.abs(wefd["explicit"][: len(off), walls] / wefd["implicit"][: len(off), walls] - 1)
@@ -130,8 +141,8 @@ def test_form_spread_reproduces_the_theory_note():
 
 def test_doubling_frequency_example_of_the_theory_note():
     """theory.md 8: xi = 0.01, A/L = 0.03, T/T1 = 1.28 (near 2 T2), eta5: Hann amplitude spectrum
-    peaks at f* = 1, 2, 3 of 0.048, 0.072, 0.012 (quoted to 3 decimals)."""
-    run = integrate(Scene.from_ratios(0.03, 1.28), ModalSettings(damping=0.01), 200)
+    peaks at f* = 1, 2, 3 of 0.048, 0.072, 0.012 (quoted to 3 decimals; 15 modes as in the note)."""
+    run = integrate(Scene.from_ratios(0.03, 1.28), ModalSettings(damping=0.01, n_modes=15), 200)
     e = run.eta[1, 100 * 100:200 * 100]
     w = np.hanning(e.size)
     amp = np.abs(np.fft.rfft((e - e.mean()) * w)) * 2 / w.sum()

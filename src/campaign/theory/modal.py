@@ -43,8 +43,10 @@ class ModalSettings:
     """Modal damping ratio xi, the same for every mode (theory.md 2.4); 0 <= xi < 1."""
     form: str = "implicit"
     """"implicit" (as written) or "explicit" (consistently truncated), theory.md 3.3."""
-    n_modes: int = 15
-    """Modes kept: 1..3 nonlinear, 4..n_modes linear (>= 3)."""
+    n_modes: int = 61
+    """Modes kept: 1..3 nonlinear, 4..n_modes linear (>= 3). 61 modes put the wall probes' WEFD
+    within 0.1% (s = 0.05 m) and 0.4% (s = 0.01 m) of 201 modes; 15 (the reference setup of
+    theory.md 3.3) leave 1-2% there."""
     steps_per_period: int = 200
     """RK4 steps per forcing period (a multiple of the output samples per period)."""
     blowup_ratio: float = 0.8
