@@ -32,7 +32,9 @@ ProgressCallback = Callable[[ProgressInfo], None]
 
 @dataclass
 class ModelOutput:
-    """A model's results in memory: probe series, status, diagnostics and run attributes."""
+    """A model's results in memory: probe series, status ("ok" or the failure reason), solver steps,
+    diagnostics (their own ``time`` axis), run attributes (failure time/step/particle included) and
+    the particle snapshots taken."""
 
     time: np.ndarray
     eta: np.ndarray
@@ -40,7 +42,6 @@ class ModelOutput:
     steps: int = 0
     diagnostics: dict[str, np.ndarray] | None = None
     attrs: dict[str, Any] = field(default_factory=dict)
-    failure: dict[str, Any] | None = None
     snapshots: list[dict[str, Any]] = field(default_factory=list)
 
 

@@ -3,7 +3,8 @@
 ``run_scene`` is what ``campaign run`` calls. Outputs, all written atomically beside ``out``:
 
 - ``RUN.nc``: the probe series (schema in campaign.io.runfile), with the resolved configuration,
-  the run's status, wall time, steps and (SPH) particle count, c0 check and diagnostics;
+  the run's status, wall time, steps and (SPH) particle count, c0 check and diagnostics; written
+  after the snapshots and before the status file, so a complete run file means a complete run;
 - ``RUN.status.json``: "ok" or the failure reason, for every run (campaign.io.status);
 - ``RUN.snap.nc`` (and ``RUN.snap.pvd`` + ``.vtu`` files with VTK output) for SPH snapshots;
 - ``RUN.nc.ckpt`` while an SPH run is under way; removed once the run file is written.
@@ -30,6 +31,12 @@ from campaign.runner.sph import run_sph
 __all__ = ["RunOutcome", "run_scene", "config_from_run_file", "apply_threads"]
 
 log = logging.getLogger(__name__)
+
+ATTRIBUTE_UNITS = {
+    "duration": "s", "output_interval": "s", "simulated_time": "s", "wall_time": "s (wall clock, all sessions)",
+    "resumed_from_time": "s", "failure_time": "s", "c0": "m s-1", "max_speed": "m s-1",
+}
+"""Units of the run-file attributes that have one (named in the file's ``comment``)."""
 
 
 @dataclass(frozen=True)
@@ -137,12 +144,14 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
         "fingerprint": config.fingerprint(),
         **result.attrs,
     }
+    units = "; ".join(f"{k} in {u}" for k, u in ATTRIBUTE_UNITS.items() if k in attrs)
+    attrs["comment"] = f"run attributes: {units}; ratios are dimensionless"
     ds = build_run_dataset(
         config.scene, config.model, result.time, result.eta, settings=config.settings.to_dict(),
         status=result.status, extra_attrs=attrs, diagnostics=result.diagnostics,
     )
-    write_netcdf(ds, out)
     snap = _write_snapshots(config, out, result, controls.vtk)
+    write_netcdf(ds, out)
     record = {"status": result.status, "model": config.model, "run_file": out.name, **attrs}
     spath = write_status(status_path(out), record)
     remove_checkpoint(checkpoint_path(out))

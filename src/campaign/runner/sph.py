@@ -221,5 +221,8 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         **_c0_check(float(sim.model.sound_speed), diagnostics),
         **(failure or {}),
     }
-    return ModelOutput(time=np.asarray(time), eta=np.asarray(eta), status=status, steps=int(sim.steps),
-                       diagnostics=coarse_diagnostics(diagnostics, config.samples_per_period), attrs=attrs, failure=failure, snapshots=driver.snapshots)
+    return ModelOutput(
+        time=np.asarray(time), eta=np.asarray(eta), status=status, steps=int(sim.steps),
+        diagnostics=coarse_diagnostics(diagnostics, config.samples_per_period), attrs=attrs,
+        snapshots=driver.snapshots,
+    )
