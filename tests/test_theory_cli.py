@@ -1,6 +1,5 @@
 """``campaign periods`` and ``campaign theory``: output, table schema, validity flags, bad options."""
 
-import math
 
 import numpy as np
 import pytest

@@ -10,7 +10,6 @@ transient). Points outside the theory's validity are kept and flagged in ``valid
 from __future__ import annotations
 
 import argparse
-import logging
 import time
 from collections import Counter
 from pathlib import Path
@@ -24,8 +23,6 @@ from campaign.theory.linear import LINEAR_MODES
 from campaign.theory.modal import FORMS, ModalSettings
 
 __all__ = ["register", "THEORY_MODELS"]
-
-log = logging.getLogger(__name__)
 
 THEORY_MODELS = ("linear", "duffing", "modal")
 MODAL_MODES = ModalSettings().n_modes
