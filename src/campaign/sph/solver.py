@@ -147,6 +147,7 @@ class Simulation:
         """Step until ``time == t_end`` (s), sampling the probes on the output grid on the way."""
         if not (math.isfinite(t_end)):
             raise InputError("t_end", t_end, "must be a finite time in s")
+        self._check()
         while self.time < t_end - 1e-12 * max(1.0, t_end):
             next_out = (self._n_out + 1) * self.output_interval
             target = min(next_out, t_end)

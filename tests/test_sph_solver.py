@@ -1,0 +1,166 @@
+"""Simulation: hydrostatic tank at rest (coarse N), conservation, restart bit for bit, thread
+independence, the failure modes, the start-up choices and the simulate() helper."""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from campaign.errors import InputError, SolverDivergence
+from campaign.scene import Scene, Sway, Tank
+from campaign.sph import Simulation, SPHSettings, simulate
+
+N = 10
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """One numba thread: the shared 2-core box wastes time in parallel barriers on small runs."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+def rest_scene():
+    return Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+
+
+N_HYDRO = 20
+
+
+@pytest.fixture(scope="module")
+def hydrostatic():
+    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure errors sampled every 0.05 s."""
+    numba.set_num_threads(1)
+    sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.05)
+    start = sim.particles()
+    errors = []
+    for t in np.arange(0.05, 1.0 + 1e-9, 0.05):
+        sim.advance(t)
+        p = sim.particles()
+        errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
+    return sim, start, np.array(errors)
+
+
+def test_hydrostatic_pressure_level_and_drift(hydrostatic):
+    """sph-method.md 12.2 at coarse N: the undamped acoustic ripple of delta-LES at rest (+-1 %) is
+    averaged over 0.5 ... 1 s; its mean must stay within 2 % (the 1 % target is checked at N = 40
+    in the slow suite); velocity, level and drift meet the 12.2 targets as they are."""
+    sim, start, errors = hydrostatic
+    p = sim.particles()
+    g, h = 9.81, 0.35
+    dr = h / N_HYDRO
+    below = p["y"] < h - 3.5 * dr
+    assert np.abs(errors[9:].mean(axis=0)[below]).max() < 0.02
+    assert np.abs(errors[9:][:, below]).max() < 0.04
+    assert np.hypot(p["u"], p["v"]).max() < 0.01 * math.sqrt(g * h)
+    _, eta = sim.series()
+    assert np.abs(eta).max() < 0.1 * dr
+    drift = np.sqrt(np.mean((p["x"] - start["x"]) ** 2 + (p["y"] - start["y"]) ** 2))
+    assert drift < 0.1 * dr
+
+
+def test_particle_count_and_volume_conserved(hydrostatic):
+    sim, start, _ = hydrostatic
+    d = sim.diagnostics()
+    assert sim.particles()["x"].size == start["x"].size == sim.n_fluid
+    assert np.all(np.abs(d["volume"] / d["volume"][0] - 1.0) < 5e-3)
+    np.testing.assert_allclose(d["time"], np.arange(d["time"].size) * 0.05, atol=1e-12)
+    assert d["max_density_deviation"].max() < 0.01
+    assert np.all(d["dt"][1:] > 0)
+
+
+@pytest.mark.parametrize("preset", ["reference", "fast"])
+def test_restart_is_bit_for_bit(preset):
+    scene = Scene.from_ratios(0.02, 1.0)
+    settings = SPHSettings.preset(preset, resolution=N)
+    a = Simulation(scene, settings, 0.02)
+    a.advance(0.1)
+    saved = a.get_state()
+    a.advance(0.25)
+    b = Simulation.from_state(scene, settings, 0.02, saved)
+    b.advance(0.25)
+    assert a.steps == b.steps and a.time == b.time
+    for key, val in a.particles().items():
+        assert np.array_equal(val, b.particles()[key]), key
+    ta, ea = a.series()
+    tb, eb = b.series()
+    assert np.array_equal(ta, tb) and np.array_equal(ea, eb)
+    assert np.abs(ea).max() > 0  # the tank moved: the comparison is not between two rests
+
+
+def test_results_do_not_depend_on_threads():
+    scene = Scene.from_ratios(0.02, 1.0)
+    settings = SPHSettings.preset("reference", resolution=N)
+    runs = []
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(threads)
+            sim = Simulation(scene, settings, 0.02)
+            sim.advance(0.06)
+            runs.append(sim.particles())
+    finally:
+        numba.set_num_threads(before)
+    for key in runs[0]:
+        assert np.array_equal(runs[0][key], runs[1][key]), key
+
+
+def test_bad_density_fails_loudly_with_the_particle():
+    scene = rest_scene()
+    settings = SPHSettings.preset("fast", resolution=N)
+    sim = Simulation(scene, settings, 0.05)
+    state = sim.get_state()
+    state["rho"][7] = 1.5 * 1000.0
+    bad = Simulation.from_state(scene, settings, 0.05, state)
+    with pytest.raises(SolverDivergence) as err:
+        bad.advance(0.05)
+    assert err.value.particle == 7 and err.value.step == 0 and "density" in err.value.reason
+    assert bad.series()[0].tolist() == [0.0]  # the series up to the failure stays readable
+
+
+def test_particle_leaving_the_tank_fails():
+    scene = rest_scene()
+    settings = SPHSettings.preset("fast", resolution=N)
+    state = Simulation(scene, settings, 0.05).get_state()
+    state["u"][3] = -1.0e3  # 1 km/s towards the left wall
+    state["x"][3] = 1e-4
+    with pytest.raises(SolverDivergence) as err:
+        Simulation.from_state(scene, settings, 0.05, state).advance(0.05)
+    assert err.value.particle == 3
+
+
+def test_time_step_floor_fails():
+    settings = SPHSettings.preset("fast", resolution=N, cfl_acoustic=0.01, min_dt_ratio=0.5)
+    with pytest.raises(SolverDivergence, match="time step") as err:
+        Simulation(rest_scene(), settings, 0.05).advance(0.05)
+    assert err.value.step == 0 and err.value.time == 0.0
+
+
+def test_compressibility_rule_is_checked():
+    settings = SPHSettings.preset("fast", resolution=N, sound_speed=12.0, compressibility_margin=1.2)
+    with pytest.raises(SolverDivergence, match="weakly compressible"):
+        Simulation(rest_scene(), settings, 0.05).advance(0.05)
+
+
+def test_lab_rest_startup_moves_the_fluid_against_the_tank():
+    scene = Scene.from_ratios(0.01, 1.0)
+    sim = Simulation(scene, SPHSettings.preset("fast", resolution=N, startup="lab_rest"), 0.05)
+    w = 2 * math.pi / scene.sway.period
+    np.testing.assert_allclose(sim.particles()["u"], -0.01 * w)
+    still = Simulation(scene, SPHSettings.preset("fast", resolution=N), 0.05)
+    assert np.all(still.particles()["u"] == 0.0)
+
+
+def test_simulate_returns_series_and_diagnostics():
+    scene = Scene.from_ratios(0.01, 1.0)
+    res = simulate(scene, SPHSettings.preset("fast", resolution=N), 0.2, 0.05)
+    assert res.eta.shape == (5, 5) and res.time.tolist() == pytest.approx([0, 0.05, 0.1, 0.15, 0.2])
+    for key in ("time", "dt", "max_density_deviation", "kinetic_energy"):
+        assert res.diagnostics[key].shape == (5,)
+    with pytest.raises(InputError, match="duration"):
+        simulate(scene, SPHSettings(), -1.0, 0.05)
+    with pytest.raises(InputError, match="output_interval"):
+        Simulation(scene, SPHSettings(), 0.0)
