@@ -149,23 +149,28 @@ class Simulation:
             raise InputError("t_end", t_end, "must be a finite time in s")
         self._check()
         while self.time < t_end - 1e-12 * max(1.0, t_end):
-            next_out = (self._n_out + 1) * self.output_interval
-            target = min(next_out, t_end)
-            self._system.cap = target - self.time
-            new, dt, _ = self.integrator.step(self._system, self._state, self.time)
-            landed = dt == self._system.cap
-            self._state = new
-            self.time = target if landed else self.time + dt
-            self.steps += 1
-            self._last_dt = dt
-            self._check()
-            if landed and target == next_out:
-                self._n_out += 1
-                self._sample()
+            self.step(t_end)
             if progress is not None and self.steps % PROGRESS_EVERY == 0:
                 progress(self)
         if progress is not None:
             progress(self)
+
+    def step(self, t_limit: float = math.inf) -> float:
+        """One time step (not beyond ``t_limit`` s nor the next sample time); returns dt (s)."""
+        next_out = (self._n_out + 1) * self.output_interval
+        target = min(next_out, t_limit)
+        self._system.cap = target - self.time
+        new, dt, _ = self.integrator.step(self._system, self._state, self.time)
+        landed = dt == self._system.cap
+        self._state = new
+        self.time = target if landed else self.time + dt
+        self.steps += 1
+        self._last_dt = dt
+        self._check()
+        if landed and target == next_out:
+            self._n_out += 1
+            self._sample()
+        return dt
 
     def series(self) -> tuple[np.ndarray, np.ndarray]:
         """(time (nt,) in s, eta (n_probes, nt)) sampled every output_interval from t = 0."""

@@ -1,0 +1,147 @@
+"""SPH throughput on the seed scene (A/L = 0.01, T = 1.044 T1): prints figures, asserts nothing.
+
+For each configuration (settings preset x resolution N x numba threads) the solver first takes a
+few warm-up steps (numba compile time and the first neighbour build are excluded), then a fixed
+number of steps is timed. Printed per configuration: fluid and ghost particles, neighbours per
+particle (within the support, ghosts included), RHS evaluations per step, particle-steps per
+second (fluid particles x steps / wall s), pair interactions per second, wall seconds per
+simulated second, bytes per particle (the arrays a step holds) and the process CPU seconds per
+wall second (below the thread count when the machine is shared: the figures are then pessimistic). ``--json`` prints one JSON
+object per line instead. ``--side-by-side`` also runs two one-thread processes at once and reports
+their combined throughput against one run (how a campaign uses two cores).
+
+    python benchmarks/sph_throughput.py
+    python benchmarks/sph_throughput.py --settings reference --resolution 40 --threads 1 --steps 200 --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import sys
+import time
+
+import numpy as np
+
+
+def measure(settings_name: str, resolution: int, threads: int, steps: int, warmup: int) -> dict:
+    import numba
+
+    from campaign.scene import Scene
+    from campaign.sph import Simulation, SPHSettings
+    from campaign.sph.integrators import INTEGRATORS
+
+    numba.set_num_threads(threads)
+    scene = Scene.from_ratios(0.01, 1.044)
+    settings = SPHSettings.preset(settings_name, resolution=resolution)
+    sim = Simulation(scene, settings, output_interval=scene.sway.period / 100.0)
+    for _ in range(warmup):
+        sim.step()
+    t0, steps0, evals0 = sim.time, sim.steps, sim.evaluations
+    start = time.perf_counter()
+    cpu0 = time.process_time()
+    for _ in range(steps):
+        sim.step()
+    wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu0
+    nl = sim._system.nlist
+    x, y = sim.particles()["x"], sim.particles()["y"]
+    from campaign.sph.neighbours import points_with_ghosts
+
+    X, Y = points_with_ghosts(x, y, nl.parent, nl.mx, nl.my, nl.length, nl.height)
+    counts = np.diff(nl.start)
+    owner = np.repeat(np.arange(x.size), counts)
+    within = (X[nl.nbr] - X[owner]) ** 2 + (Y[nl.nbr] - Y[owner]) ** 2 < sim.model.support**2
+    neighbours = within.sum() / x.size
+    n, ng = sim.n_fluid, nl.n_ghosts
+    evals = (sim.evaluations - evals0) / steps
+    kept_rates = 4 if settings.integrator == "rk4" else 2
+    held = (
+        6 * 8 * n  # state and mass
+        + 15 * 8 * (n + ng)  # fluid-then-ghost work arrays of one evaluation
+        + kept_rates * 9 * 8 * n  # rates kept by the integrator
+        + 5 * 8 * n  # stage state
+        + nl.nbr.nbytes + nl.start.nbytes + nl.parent.nbytes + 2 * ng + 2 * 8 * n  # lists, built positions
+    )
+    return {
+        "settings": settings_name,
+        "resolution": resolution,
+        "threads": threads,
+        "integrator": settings.integrator,
+        "fluid_particles": n,
+        "ghost_particles": ng,
+        "neighbours_per_particle": round(float(neighbours), 2),
+        "rhs_evaluations_per_step": evals,
+        "steps": steps,
+        "mean_dt": (sim.time - t0) / (sim.steps - steps0),
+        "wall_s": wall,
+        "particle_steps_per_s": n * steps / wall,
+        "pair_interactions_per_s": n * neighbours * evals * steps / wall,
+        "wall_s_per_sim_s": wall / (sim.time - t0),
+        "bytes_per_particle": held / n,
+        "cpu_s_per_wall_s": cpu / wall,
+        "evaluations_per_step_nominal": INTEGRATORS[settings.integrator].evaluations_per_step,
+    }
+
+
+def _worker(args, queue):
+    queue.put(measure(*args))
+
+
+def side_by_side(settings_name: str, resolution: int, steps: int, warmup: int) -> dict:
+    """Two one-thread runs at once: combined particle-steps/s over one run alone."""
+    ctx = mp.get_context("spawn")
+    alone = measure(settings_name, resolution, 1, steps, warmup)
+    queue = ctx.Queue()
+    procs = [ctx.Process(target=_worker, args=((settings_name, resolution, 1, steps, warmup), queue)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    results = [queue.get() for _ in procs]
+    for p in procs:
+        p.join()
+    combined = sum(r["particle_steps_per_s"] for r in results)
+    return {"settings": settings_name, "resolution": resolution, "threads": "2x1",
+            "fluid_particles": alone["fluid_particles"], "particle_steps_per_s": combined,
+            "speedup_over_one_run": combined / alone["particle_steps_per_s"],
+            "pair_interactions_per_s": sum(r["pair_interactions_per_s"] for r in results),
+            "wall_s_per_sim_s": float(np.mean([r["wall_s_per_sim_s"] for r in results]))}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--settings", choices=["reference", "fast"], action="append",
+                        help="preset (repeatable; default both)")
+    parser.add_argument("--resolution", type=int, action="append", help="N = h/dr (repeatable; default 20 40 80)")
+    parser.add_argument("--threads", type=int, action="append", help="numba threads (repeatable; default 1 2)")
+    parser.add_argument("--steps", type=int, default=100, help="timed steps per configuration (default 100)")
+    parser.add_argument("--warmup", type=int, default=3, help="untimed steps first (compile, first build)")
+    parser.add_argument("--side-by-side", action="store_true", help="also two one-thread runs at once")
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    args = parser.parse_args(argv)
+    if args.steps < 1 or args.warmup < 1:
+        parser.error("--steps and --warmup must be >= 1")
+    for name in args.settings or ["reference", "fast"]:
+        for n in args.resolution or [20, 40, 80]:
+            rows = [measure(name, n, t, args.steps, args.warmup) for t in (args.threads or [1, 2])]
+            if args.side_by_side:
+                rows.append(side_by_side(name, n, args.steps, args.warmup))
+            for row in rows:
+                if args.json:
+                    print(json.dumps(row), flush=True)
+                elif "speedup_over_one_run" in row:
+                    print(f"{name:9s} N={n:3d} 2 one-thread runs side by side: {row['particle_steps_per_s']:10.0f} "
+                          f"particle-steps/s together = {row['speedup_over_one_run']:.2f}x one run", flush=True)
+                else:
+                    print(f"{name:9s} N={n:3d} threads={row['threads']} fluid={row['fluid_particles']:6d} "
+                          f"ghosts={row['ghost_particles']:5d} nb/particle={row['neighbours_per_particle']:5.1f} "
+                          f"evals/step={row['rhs_evaluations_per_step']:.0f} dt={row['mean_dt']:.2e} s "
+                          f"particle-steps/s={row['particle_steps_per_s']:9.0f} pairs/s={row['pair_interactions_per_s']:.3g} "
+                          f"wall-s/sim-s={row['wall_s_per_sim_s']:7.1f} bytes/particle={row['bytes_per_particle']:.0f} "
+                          f"cpu/wall={row['cpu_s_per_wall_s']:.2f}",
+                          flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
