@@ -67,10 +67,10 @@ def test_small_amplitude_within_two_percent_of_linear_at_eta5():
 
 
 def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
-    """A/L = 0.001, T/T1 = 0.9 and 1.1, xi = 0.01: the ODE's steady beta1 fundamental matches the
-    damped secular cubic to 5e-4 (theory.md 5 quotes 0.05%), its wall eta_max the branch rebuild."""
+    """A/L = 0.001, T/T1 = 0.9, 0.97, 1.03, 1.1, xi = 0.01: the ODE's steady beta1 fundamental matches
+    the damped secular cubic to 5e-4 (theory.md 5 quotes 0.05%), its wall eta_max the branch rebuild."""
     coeffs = modal_coefficients(n_modes=15)
-    ratios = (0.9, 1.1)
+    ratios = (0.9, 0.97, 1.03, 1.1)
     scenes = [Scene.from_ratios(0.001, r) for r in ratios]
     for form in ("implicit", "explicit"):
         for r, res in zip(ratios, integrate_many(scenes, ModalSettings(damping=0.01, form=form, n_modes=15), 300)):
@@ -81,6 +81,22 @@ def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
             assert a_ode == pytest.approx(abs(a), rel=5e-4)
             emax, _, _ = branch_eta_extrema(coeffs, 0.001, [r], [a], [0.01, 0.99], 0.01)
             np.testing.assert_allclose(res.eta[[0, 4], -2000:].max(axis=1), emax[0], rtol=2e-3)
+
+
+def test_at_exact_resonance_the_ode_departs_from_the_secular_amplitude_by_order_a_squared():
+    """At T = T1 the response is set by damping. The ODE damps mode 2 too, so beta2's 2-theta part lags
+    and feeds a quadrature (damping-like) O(a^2) term back into mode 1; the secular cubic uses the
+    undamped h2 and misses it (a harmonic balance with the damped beta2 reproduces the ODE's -2.0%).
+    The relative departure falls by 4 when A halves (2.0%, 0.54%, 0.14% for A/L = 1e-3 .. 2.5e-4)."""
+    coeffs = modal_coefficients(n_modes=15)
+    amplitudes = (0.001, 0.0005, 0.00025)
+    runs = integrate_many([Scene.from_ratios(a, 1.0) for a in amplitudes], ModalSettings(damping=0.01, n_modes=15), 400)
+    dev = []
+    for a, res in zip(amplitudes, runs):
+        a_ode = abs(np.fft.rfft(res.beta[0, -2000:])[20]) / 1000
+        dev.append(a_ode / np.nanmax(np.abs(secular_branches(coeffs, a, [1.0], 0.01).a[0])) - 1)
+    assert dev[0] < -0.01
+    np.testing.assert_allclose([dev[0] / dev[1], dev[1] / dev[2]], 4.0, rtol=0.1)
 
 
 def test_forms_agree_off_resonance_and_second_mode_sets_up():
