@@ -14,6 +14,10 @@ m frozen: stable iff (c + m u)(c + 3 m u) + delta^2 > 0 (the middle root of an S
 saddle). Branches are "upper", "lower" (stable) and "unstable" (see ``secular_branches``). Folds (jump periods) are where the number of roots changes through a
 double root. ``branch_eta_extrema`` rebuilds one period of eta at the probes for a branch
 (theory.md 4.4). Use only for 0.8 <= T/T1 <= ~1.24: m is singular at T = 2 T2.
+
+The cubic keeps damping on mode 1 only; the ODEs damp mode 2 as well, whose lagging 2-theta
+response adds an O(xi a^2) damping-like term: at exact resonance (A/L = 0.001, xi = 0.01) the ODE's
+|a| is 2% below the cubic's, 0.03% at T/T1 = 0.97 and 1.03 (tests/test_theory_modal.py).
 """
 
 from __future__ import annotations
