@@ -90,3 +90,33 @@ def test_bad_tank_values_are_named():
         modal_coefficients(1.0, -0.1, 9.81)
     with pytest.raises(InputError, match="m_at_ratio"):
         critical_depth_ratio(3.0)
+
+
+@pytest.mark.parametrize("ratio", [0.2, 0.35, 0.5, 1.0])
+def test_third_order_harmonics_equal_tadjbakhsh_keller(ratio):
+    """Free standing wave beta1 = a sin(theta), theta = sigma1 t: harmonic balance of the beta3 equation
+    (d6..d10) gives (k^2 a^3 / 2)(b13 sin theta + b33 sin 3theta) cos 3kx and that of beta1's third
+    harmonic (d1..d3) (k^2 a^3 / 2) b31 sin 3theta cos kx, with TK's b13, b33, b31 (t = tanh kh;
+    theory.md 5, in the form of erdc/air-water-vv wavesloshing.py)."""
+    c = modal_coefficients(1.0, ratio, 9.81)
+    d = c.d
+    s1, s3 = c.sigma[0], c.sigma[2]
+    a, n = 1e-3, 64
+    theta = 2 * math.pi * np.arange(n) / n
+    h0, h2 = second_mode_coefficients(s1, c)
+    b1, v1, acc1 = a * np.sin(theta), s1 * a * np.cos(theta), -s1**2 * a * np.sin(theta)
+    b2 = a * a * (h0 - h2 * np.cos(2 * theta))
+    v2 = 2 * s1 * a * a * h2 * np.sin(2 * theta)
+    acc2 = 4 * s1**2 * a * a * h2 * np.cos(2 * theta)
+    rhs3 = -(d[5] * acc1 * b2 + d[6] * acc1 * b1**2 + d[7] * v1 * v1 * b1 + d[8] * acc2 * b1 + d[9] * v1 * v2)
+    rhs1 = -(d[0] * (acc1 * b2 + v1 * v2) + d[1] * (acc1 * b1**2 + v1 * v1 * b1) + d[2] * acc2 * b1)
+    sin3 = -np.fft.rfft(rhs3).imag * 2 / n
+    sin1 = -np.fft.rfft(rhs1).imag * 2 / n
+    t2 = math.tanh(math.pi * ratio) ** 2
+    scale = math.pi**2 * a**3 / 2
+    b13 = 3 / 128 * (9 / t2**2 + 27 / t2 - 15 + t2 + 2 * t2**2)
+    b33 = 3 / 128 * (-9 / t2**3 + 3 / t2**2 - 3 / t2 + 1)
+    b31 = 1 / 128 * (3 / t2**2 + 18 / t2 - 5)
+    assert sin3[1] / (s3**2 - s1**2) == pytest.approx(scale * b13, rel=1e-10)
+    assert sin3[3] / (s3**2 - 9 * s1**2) == pytest.approx(scale * b33, rel=1e-10)
+    assert sin1[3] / (s1**2 - 9 * s1**2) == pytest.approx(scale * b31, rel=1e-10)
