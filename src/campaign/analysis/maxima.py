@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import find_peaks
 
-__all__ = ["SpikeRule", "SPIKE_RULE", "remove_spikes", "refine_peak", "per_period_maxima", "local_maxima"]
+__all__ = ["SpikeRule", "SPIKE_RULE", "remove_spikes", "refine_peaks", "per_period_maxima", "local_maxima"]
 
 
 @dataclass(frozen=True)
@@ -65,28 +65,30 @@ def remove_spikes(eta: np.ndarray, rule: SpikeRule = SPIKE_RULE) -> tuple[np.nda
     return eta, spike.sum(axis=-1)
 
 
-def refine_peak(y: np.ndarray, i: int) -> float:
-    """Height of the parabola through y[i-1], y[i], y[i+1] when y[i] is a strict interior maximum.
+def refine_peaks(y: np.ndarray, i: np.ndarray) -> np.ndarray:
+    """Heights of the parabolas through y[i-1], y[i], y[i+1] where y[i] is a strict interior maximum.
 
-    Otherwise y[i] itself (a maximum on the edge of the series, or a flat top of equal samples).
+    Elsewhere y[i] itself (a maximum on the edge of the series, or a flat top of equal samples).
     """
-    if i <= 0 or i >= y.size - 1:
-        return float(y[i])
-    y0, y1, y2 = float(y[i - 1]), float(y[i]), float(y[i + 1])
-    if not (y1 > y0 and y1 > y2):
-        return y1
-    curvature = y0 - 2.0 * y1 + y2
+    i = np.asarray(i, dtype=np.int64)
+    out = y[i].astype(float)
+    inner = (i > 0) & (i < y.size - 1)
+    j = i[inner]
+    y0, y1, y2 = y[j - 1], y[j], y[j + 1]
+    strict = (y1 > y0) & (y1 > y2)
+    curvature = np.where(strict, y0 - 2.0 * y1 + y2, -1.0)
     offset = 0.5 * (y0 - y2) / curvature
-    return y1 - 0.25 * (y0 - y2) * offset
+    out[inner] = np.where(strict, y1 - 0.25 * (y0 - y2) * offset, y1)
+    return out
 
 
 def per_period_maxima(eta: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """The refined maximum of the 1D series ``eta`` within each period ``edges[j]:edges[j+1]``."""
-    out = np.empty(edges.size - 1)
-    for j in range(edges.size - 1):
-        i = int(edges[j]) + int(np.argmax(eta[edges[j]:edges[j + 1]]))
-        out[j] = refine_peak(eta, i)
-    return out
+    lengths = np.diff(edges)
+    offsets = np.arange(int(lengths.max()))
+    index = np.minimum(edges[:-1, None] + offsets[None, :], eta.size - 1)
+    blocks = np.where(offsets[None, :] < lengths[:, None], eta[index], -np.inf)
+    return refine_peaks(eta, edges[:-1] + np.argmax(blocks, axis=1))
 
 
 def local_maxima(eta: np.ndarray, start: int, stop: int, prominence: float) -> np.ndarray:
@@ -94,4 +96,4 @@ def local_maxima(eta: np.ndarray, start: int, stop: int, prominence: float) -> n
     segment = eta[start:stop]
     scale = float(_robust_range(segment))
     peaks, _ = find_peaks(segment, prominence=prominence * scale if scale > 0 else None)
-    return np.array([refine_peak(eta, start + int(p)) for p in peaks], dtype=float)
+    return refine_peaks(eta, start + peaks)

@@ -4,8 +4,8 @@
 built on ``time``, so opening reads metadata only) and combines them by their scalar coordinates
 (amplitude, period_ratio) with every combine option explicit. The preprocessing turns each file
 into a lazy per-run reduction (one dask task per file that reads that file's series, takes its
-maxima and labels its regime), so a run's series is in memory only while its task runs: peak
-memory does not grow with the number of files. Files are opened one after the other
+maxima and labels its regime), so a run's series is in memory only while its task runs, and at
+most ``_OPEN_FILES`` files are held open: peak memory does not grow with the number of files. Files are opened one after the other
 (``parallel=False``): opening netCDF files from several threads at once crashes netCDF-C/HDF5;
 reads inside the tasks are serialised by xarray's HDF5 lock, the computation is parallel. A run whose ``status``
 attribute is not "ok" is not read: its point gets NaN statistics, ``n_maxima`` = 0, the regime
@@ -35,7 +35,7 @@ from campaign.analysis.wefd import (
     maxima_statistics,
     reduce_run,
     regime_of,
-    run_probe_index,
+    probe_index as _probe_index,
     table_attrs,
 )
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
@@ -51,6 +51,8 @@ SCHEDULERS = ("threads", "processes", "synchronous")
 """dask schedulers ``reduce_campaign`` accepts (``workers`` sets the number of threads or processes)."""
 
 _TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
+_OPEN_FILES = 16
+"""Run files xarray keeps open at once while reducing (each holds its decompressed chunks, ~2 MB)."""
 _CODES = {label: i for i, label in enumerate(REGIMES)}
 
 
@@ -142,23 +144,26 @@ class _Preprocess:
         missing = [a for a in REQUIRED_RUN_ATTRS if a not in ds.attrs]
         if missing or "eta" not in ds:
             raise RunFileError(f"run file {source} lacks {', '.join(missing) or 'the variable eta'}")
-        amplitude, ratio = float(ds["amplitude"].values), float(ds["period_ratio"].values)
+        # the scalar coords equal these attributes (campaign.io.build_run_dataset): no read needed
+        amplitude, ratio = float(ds.attrs["amplitude"]), float(ds.attrs["period_ratio"])
+        probes, probe_x = dask.compute(ds["probe"].data, ds["probe_x"].data, scheduler="synchronous")
         self.seen.append((source, amplitude, ratio, tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)))
-        index = run_probe_index(ds, self.probe)
+        index = _probe_index(probes, self.probe)
         n_probes = ds.sizes["probe"]
         status = str(ds.attrs["status"])
         if status == "ok":
             attrs = {k: ds.attrs[k] for k in ("period", "period_ratio", "amplitude", "first_natural_period") if k in ds.attrs}
             transient_periods, method, thresholds = self.options
             block = dask.delayed(_reduce_series, pure=True)(
-                ds["time"].data, ds["eta"].transpose("probe", "time").data,
+                ds["time"].chunk({"time": -1}).data,
+                ds["eta"].transpose("probe", "time").chunk({"probe": -1, "time": -1}).data,
                 attrs, transient_periods, method, index, thresholds, source,
             )
             out = da.from_delayed(block, shape=(n_probes, 4), dtype=float)
         else:
             out = np.column_stack([np.full((n_probes, 2), np.nan), np.zeros(n_probes), np.full(n_probes, -1.0)])
         tank = tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)
-        return _point(amplitude, ratio, ds["probe"].values, ds["probe_x"].values, out,
+        return _point(amplitude, ratio, probes, probe_x, out,
                       str(ds.attrs["model"]), status, tank)
 
     def diagnose(self) -> None:
@@ -212,10 +217,10 @@ def reduce_campaign(
     _check_options(transient_periods, method, scheduler, workers)
     files = collect_run_files(paths)
     prep = _Preprocess(transient_periods, method, probe, thresholds)
-    with dask.config.set(scheduler=scheduler, num_workers=workers):
+    with dask.config.set(scheduler=scheduler, num_workers=workers), xr.set_options(file_cache_maxsize=_OPEN_FILES):
         try:
             lazy = xr.open_mfdataset(
-                [str(f) for f in files], engine="netcdf4", chunks={}, create_default_indexes=False,
+                [str(f) for f in files], engine="netcdf4", chunks=None, create_default_indexes=False,
                 preprocess=prep, parallel=False, combine="by_coords", compat="equals", data_vars="all",
                 coords="different", join="exact", combine_attrs="drop_conflicts",
             )

@@ -29,6 +29,7 @@ __all__ = [
     "MaximaStats",
     "maxima_statistics",
     "run_probe_index",
+    "probe_index",
     "first_natural_period",
     "regime_of",
     "reduce_run",
@@ -128,7 +129,12 @@ def table_attrs(transient_periods: float, method: str, probe: str, thresholds: R
 
 def run_probe_index(ds: xr.Dataset, probe: str) -> int:
     """Position of ``probe`` in a run file's ``probe`` coordinate; InputError naming the choices."""
-    names = [str(p) for p in ds["probe"].values]
+    return probe_index(ds["probe"].values, probe)
+
+
+def probe_index(probes, probe: str) -> int:
+    """Position of ``probe`` among the names ``probes``; InputError naming the choices."""
+    names = [str(p) for p in probes]
     if probe not in names:
         raise InputError("probe", probe, f"must be one of the run's probes {', '.join(names)}")
     return names.index(probe)
