@@ -120,3 +120,25 @@ def test_third_order_harmonics_equal_tadjbakhsh_keller(ratio):
     assert sin3[1] / (s3**2 - s1**2) == pytest.approx(scale * b13, rel=1e-10)
     assert sin3[3] / (s3**2 - 9 * s1**2) == pytest.approx(scale * b33, rel=1e-10)
     assert sin1[3] / (s1**2 - 9 * s1**2) == pytest.approx(scale * b31, rel=1e-10)
+
+
+@pytest.mark.parametrize("ratio", [0.3, 0.35, 0.5])
+@pytest.mark.parametrize("freq", [0.85, 1.0, 1.1, 1.2])
+def test_cubic_coefficient_is_the_harmonic_balance_of_the_modal_equations(ratio, freq):
+    """beta1 = a cos(theta), theta = sigma t, beta2 from its own equation (mean / sigma2^2, 2-theta /
+    (sigma2^2 - 4 sigma^2)): the cos(theta) part of beta1's nonlinear terms is m(sigma) a^3 at any sigma."""
+    c = modal_coefficients(1.0, ratio, 9.81)
+    d = c.d
+    sigma = freq * c.sigma[0]
+    a, n = 1e-2, 64
+    theta = 2 * math.pi * np.arange(n) / n
+    b1, v1, acc1 = a * np.cos(theta), -sigma * a * np.sin(theta), -sigma**2 * a * np.cos(theta)
+    rhs2 = np.fft.rfft(-d[3] * acc1 * b1 - d[4] * v1 * v1)
+    j = np.arange(rhs2.size)
+    spec2 = rhs2 / (c.sigma[1] ** 2 - (j * sigma) ** 2)
+    b2 = np.fft.irfft(spec2, n)
+    v2 = np.fft.irfft(1j * j * sigma * spec2, n)
+    acc2 = np.fft.irfft(-((j * sigma) ** 2) * spec2, n)
+    nonlinear = d[0] * (acc1 * b2 + v1 * v2) + d[1] * (acc1 * b1**2 + v1 * v1 * b1) + d[2] * acc2 * b1
+    cos1 = np.fft.rfft(nonlinear).real[1] * 2 / n
+    assert cos1 == pytest.approx(float(cubic_coefficient(sigma, c)) * a**3, rel=1e-10)
