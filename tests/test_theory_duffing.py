@@ -105,3 +105,23 @@ def test_branch_rebuild_is_antisymmetric_at_small_amplitude_and_bad_m_at():
     np.testing.assert_allclose(emax[0], -emin[0], rtol=1e-5)
     with pytest.raises(InputError, match="m_at"):
         secular_branches(c, 0.01, [1.0], 0.0, "resonant")
+
+
+def test_ode_inside_the_hysteresis_loop_settles_on_the_stable_lower_branch():
+    """h/L = 0.5 (soft), A/L = 0.003, xi = 0.005, m at the forcing frequency (what the ODE's harmonic
+    balance gives): between the folds the ODE started from rest ends on the stable lower branch
+    (within 1%), far from the unstable middle one."""
+    from campaign.scene import Scene, Tank
+    from campaign.theory.modal import ModalSettings, integrate_many
+
+    tank = Tank(1.0, 1.0, 0.5)
+    c = modal_coefficients(1.0, 0.5, 9.81, n_modes=15)
+    lo, hi = fold_period_ratios(c, 0.003, 0.005, "forcing")
+    ratios = np.linspace(lo, hi, 6)[1:-1]
+    sb = secular_branches(c, 0.003, ratios, 0.005, "forcing")
+    runs = integrate_many([Scene.from_ratios(0.003, r, tank) for r in ratios],
+                          ModalSettings(damping=0.005, n_modes=15, steps_per_period=100), 800, samples_per_period=50)
+    for a, run in zip(sb.a, runs):
+        a_ode = abs(np.fft.rfft(run.beta[0, -1000:])[20]) / 500
+        assert a_ode == pytest.approx(abs(a[1]), rel=0.01)
+        assert a_ode < 0.5 * abs(a[2])
