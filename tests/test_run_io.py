@@ -188,3 +188,12 @@ def test_status_file(tmp_path):
     with pytest.raises(RunFileError):
         read_status(tmp_path / "junk.json")
     assert not os.path.exists(tmp_path / "x.json")
+
+
+def test_atomic_writes_get_the_usual_permissions(tmp_path):
+    mask = os.umask(0o022)
+    try:
+        path = write_status(tmp_path / "r.status.json", {"status": "ok"})
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644
