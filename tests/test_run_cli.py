@@ -166,3 +166,20 @@ def test_progress_bar_on_a_terminal():
     _feed(ProgressReporter(stream=stream))
     text = "".join(stream.text)
     assert "10.000/10.000 s 100%" in text and "steps/s" in text and "ETA" in text
+
+
+def test_dry_run_prints_every_resolved_setting(tmp_path, capsys):
+    import yaml
+
+    out = tmp_path / "never.nc"
+    assert main(["run", "--model", "modal", *SCENE, "--periods", "4", "--dry-run", "--out", str(out)]) == 0
+    printed = yaml.safe_load(capsys.readouterr().out)
+    config = build_run_config({"model": "modal", "amplitude": 0.01, "period_ratio": 1.044, "periods": 4})
+    assert printed["settings"] == ModalSettings().to_dict()
+    assert printed["fingerprint"] == config.fingerprint() and printed["periods"] == 4
+    assert not out.exists()
+    # the printed settings work as a --numerics section
+    numerics = tmp_path / "n.yaml"
+    numerics.write_text(yaml.safe_dump({"modal": printed["settings"]}))
+    assert build_run_config({"model": "modal", "amplitude": 0.01, "period_ratio": 1.044, "periods": 4},
+                            {"modal": printed["settings"]}).fingerprint() == config.fingerprint()

@@ -13,6 +13,8 @@ import signal
 import sys
 from pathlib import Path
 
+import yaml
+
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.errors import InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
@@ -83,6 +85,8 @@ def register(subparsers) -> None:
     p.add_argument("--vtk", action="store_true", help="also write the snapshots as VTK (RUN.snap.pvd + .vtu)")
     p.add_argument("--threads", type=_integer, help="numba threads (Snakemake's {threads}; default: numba's)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or progress log lines")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the resolved configuration (YAML, every default filled in) and its fingerprint; run nothing")
     p.set_defaults(func=main)
 
 
@@ -105,6 +109,9 @@ def main(args: argparse.Namespace) -> int:
         config, checkpoint_every=args.checkpoint_every, checkpoint_wall=args.checkpoint_wall, resume=args.resume,
         snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
     )
+    if args.dry_run:
+        print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint()}, sort_keys=False), end="")
+        return 0
     reporter = ProgressReporter(quiet=args.quiet)
     received: list[int] = []
 

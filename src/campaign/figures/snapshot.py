@@ -38,7 +38,7 @@ def draw_snapshot(snap: xr.Dataset) -> Figure:
     ax.add_patch(Rectangle((0.0, 0.0), length, height, fill=False, edgecolor="black", linewidth=1.5))
     ax.axhline(depth, color="grey", linestyle="--", linewidth=0.8, label=f"still level h = {depth:g} m")
     ax.set_xlim(-0.02 * length, 1.02 * length)
-    ax.set_ylim(-0.02 * height, 1.02 * height)
+    ax.set_ylim(-0.02 * height, 1.1 * height)  # room for the legend above the roof
     ax.set_aspect("equal")
     ax.set_xlabel("x from the left wall (m)")
     ax.set_ylabel("y from the bottom (m)")
