@@ -181,5 +181,6 @@ def test_dry_run_prints_every_resolved_setting(tmp_path, capsys):
     # the printed settings work as a --numerics section
     numerics = tmp_path / "n.yaml"
     numerics.write_text(yaml.safe_dump({"modal": printed["settings"]}))
-    assert build_run_config({"model": "modal", "amplitude": 0.01, "period_ratio": 1.044, "periods": 4},
-                            {"modal": printed["settings"]}).fingerprint() == config.fingerprint()
+    assert main(["run", "--model", "modal", *SCENE, "--periods", "4", "--numerics", str(numerics), "--dry-run",
+                 "--out", str(out)]) == 0
+    assert yaml.safe_load(capsys.readouterr().out)["fingerprint"] == config.fingerprint()
