@@ -92,8 +92,10 @@ def test_sph_controls_check_snapshot_times():
     np.testing.assert_allclose(controls.snapshot_times, [0.0, 0.5, config.scene.sway.period, config.duration])
     with pytest.raises(InputError, match="--snapshots"):
         build_run_controls(config, snapshots=[config.duration * 1.01])
-    with pytest.raises(InputError, match="sph.resolution"):
+    with pytest.raises(InputError, match="--resolution"):
         build_run_config({"model": "sph", "resolution": 2, "amplitude": 0.01, "period_ratio": 1.0})
+    with pytest.raises(InputError, match="sph.resolution"):
+        build_run_config({"model": "sph", "amplitude": 0.01, "period_ratio": 1.0}, {"sph": {"resolution": 2}})
 
 
 def test_snapshots_hold_the_hydrostatic_start_and_draw(short_run, tmp_path, capsys):

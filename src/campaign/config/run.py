@@ -238,7 +238,12 @@ def build_run_config(
         if model != "sph":
             raise InputError("--resolution", given["resolution"], "applies to --model sph only")
         settings_values["resolution"] = given["resolution"]
-    settings = settings_from_dict(model, settings_values)
+    try:
+        settings = settings_from_dict(model, settings_values)
+    except InputError as exc:
+        if exc.field == "sph.resolution" and "resolution" in given:
+            raise InputError("--resolution", exc.value, exc.allowed) from None
+        raise
     _check_sampling(model, settings, periods, samples)
     return RunConfig(model=model, scene=scene, settings=settings, periods=periods, samples_per_period=samples)
 
