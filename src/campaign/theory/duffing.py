@@ -138,6 +138,9 @@ def secular_branches(coeffs: ModalCoefficients, amplitude_ratio: float, period_r
     stable = np.zeros((fine.size, len(BRANCHES)), dtype=bool)
     previous: dict[int, complex] = {}
     for i in range(fine.size):
+        if not np.isfinite(m[i]):  # exactly at 2 sigma = sigma2 the cubic does not exist
+            previous = {}
+            continue
         if q[i] == 0.0:
             roots, cmu = np.zeros(1, dtype=complex), np.full(1, c[i])
         else:
