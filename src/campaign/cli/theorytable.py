@@ -30,9 +30,9 @@ from campaign.analysis.wefd import DEFAULT_PROBE, maxima_statistics, table_attrs
 from campaign.errors import WindowError
 from campaign.io import build_run_dataset, build_wefd_dataset, write_netcdf
 from campaign.scene import Probe, Scene, Tank
-from campaign.theory.coefficients import modal_coefficients
+from campaign.theory.coefficients import forcing_coefficients, modal_coefficients, natural_frequencies
 from campaign.theory.duffing import BRANCHES, M_AT, branch_eta_extrema, fold_period_ratios, secular_branches
-from campaign.theory.linear import LINEAR_MODES, linear_eta_max, natural_frequencies, forcing_coefficients, steady_amplitudes
+from campaign.theory.linear import LINEAR_MODES, linear_eta_max, steady_amplitudes
 from campaign.theory.modal import FORMS, ModalResult, ModalSettings, integrate_many
 from campaign.theory.validity import DEFAULT_LIMITS, ValidityLimits, band, point_flags, relative_spread, resonance_ratios
 
