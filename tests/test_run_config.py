@@ -44,6 +44,7 @@ def test_defaults_give_the_reference_scene_and_documented_duration():
         ({"model": "fem"}, "--model"),
         ({"resolution": 40}, "--resolution"),  # resolution is an SPH option
         ({"amplitude": None}, "--amplitude"),
+        ({"fill_dept": 0.3}, "--fill-dept"),  # unknown option
     ],
 )
 def test_bad_values_name_the_option(change, option):

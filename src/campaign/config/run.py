@@ -201,6 +201,10 @@ def build_run_config(
     RUN_DEFAULTS keys, and ``resolution`` (SPH only). ``numerics`` is a read --numerics file; its
     section for the chosen model overrides the base settings, and ``resolution`` overrides that.
     """
+    allowed = ("model", "amplitude", "period_ratio", *SCENE_DEFAULTS, *RUN_DEFAULTS, "resolution")
+    for key, value in options.items():
+        if key not in allowed:
+            raise InputError(_option(key), value, f"unknown option; allowed: {', '.join(_option(k) for k in allowed)}")
     given = {k: v for k, v in options.items() if v is not None}
     model = given.get("model", base.model if base else None)
     if model not in MODELS:
