@@ -111,6 +111,8 @@ def test_window_periods_cover_whole_periods_from_the_transient():
     assert w.n_periods == 22
     assert np.all(np.diff(w.edges) == SPP)
     assert t[w.start] == pytest.approx(7.5 * T)
+    cut = select_window(t[: int(29.4 * SPP)], T, 7.5)  # the partial last period [28.5 T, 29.4 T) is dropped
+    assert cut.n_periods == 21 and cut.stop == int(28.5 * SPP)
 
 
 def test_reduce_run_per_probe_and_failed_status():
@@ -129,3 +131,14 @@ def test_reduce_run_per_probe_and_failed_status():
     assert str(failed["regime"].values) == "unclassified"
     with pytest.raises(InputError, match="probe = 'eta7'"):
         reduce_run(build_run_dataset(scene, "modal", t, eta), transient_periods=20, probe="eta7")
+
+
+def test_campaign_reduction_names_a_missing_probe(tmp_path):
+    from campaign.analysis.reduction import reduce_campaign
+    from campaign.io import write_netcdf
+
+    scene = Scene.from_ratios(0.02, 0.9)
+    t = np.arange(30 * SPP) * (scene.sway.period / SPP)
+    path = write_netcdf(build_run_dataset(scene, "modal", t, np.zeros((5, t.size))), tmp_path / "run.nc")
+    with pytest.raises(InputError, match="probe = 'eta7': must be one of the run's probes eta1"):
+        reduce_campaign([path], transient_periods=2, probe="eta7")

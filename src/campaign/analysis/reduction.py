@@ -39,7 +39,7 @@ from campaign.analysis.wefd import (
     table_attrs,
 )
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
-from campaign.errors import InputError, RunFileError, WindowError
+from campaign.errors import CampaignError, InputError, RunFileError, WindowError
 from campaign.io import build_wefd_dataset, read_run, write_wefd
 from campaign.io.runfile import REQUIRED_RUN_ATTRS
 
@@ -47,8 +47,8 @@ __all__ = ["SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaig
 
 log = logging.getLogger(__name__)
 
-SCHEDULERS = ("threads", "processes", "synchronous")
-"""dask schedulers ``reduce_campaign`` accepts (``workers`` sets the number of threads or processes)."""
+SCHEDULERS = ("threads", "synchronous")
+"""dask schedulers ``reduce_campaign`` accepts (``workers`` threads). Not "processes": HDF5 handles do not survive a fork."""
 
 _TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
 _OPEN_FILES = 16
@@ -224,7 +224,9 @@ def reduce_campaign(
                 preprocess=prep, parallel=False, combine="by_coords", compat="equals", data_vars="all",
                 coords="different", join="exact", combine_attrs="drop_conflicts",
             )
-        except ValueError as exc:
+        except CampaignError:
+            raise
+        except ValueError as exc:  # from combine_by_coords: not a grid, or different probes
             prep.diagnose()
             raise RunFileError(
                 f"the {len(files)} run files do not combine into one (amplitude x period_ratio) grid "

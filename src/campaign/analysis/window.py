@@ -55,16 +55,6 @@ class Window:
         """One past the index of the last sample of the window."""
         return int(self.edges[-1])
 
-    def attrs(self) -> dict[str, float | int | str]:
-        """The window definition, for the attributes of a table."""
-        return {
-            "window_transient_periods": self.transient_periods,
-            "window_definition": (
-                "from transient_periods forcing periods after the start of motion to the end of the "
-                "series, whole forcing periods only"
-            ),
-        }
-
 
 def _check_time(time: np.ndarray) -> np.ndarray:
     time = np.asarray(time, dtype=float)
