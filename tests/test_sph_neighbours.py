@@ -78,7 +78,8 @@ def test_ghost_sets_near_walls_and_corners():
 
 @pytest.mark.parametrize("fx", [0.0, 0.7, -1.3])
 def test_mirror_ghost_pressure_under_lateral_force(fx):
-    """For a fluid at rest p_g - p_f = rho_f f.(r_g - r_f) exactly, f_x included."""
+    """Ghost density rho_f exp(f.(r_g - r_f)/c0^2): the exact hydrostatic integral of the linear EOS,
+    so p_g - p_f = rho_f f.(r_g - r_f) to first order (sph-method.md 12.1), f_x included."""
     rng = np.random.default_rng(4)
     n = 300
     x, y = rng.uniform(0, L, n), rng.uniform(0, 0.35, n)
@@ -94,10 +95,14 @@ def test_mirror_ghost_pressure_under_lateral_force(fx):
     X, Y, U, V, UN, VN, RHO, P, VOL = arrays
     g = np.arange(n, nt)
     p = parent
-    expected = P[p] + rho[p] * (fx * (X[g] - x[p]) + fy * (Y[g] - y[p]))
-    np.testing.assert_allclose(P[g], expected, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(RHO[g], rho0 + P[g] / c0**2, rtol=1e-15)
-    np.testing.assert_allclose(VOL[g], mass[p] / RHO[g], rtol=1e-15)
+    work = fx * (X[g] - x[p]) + fy * (Y[g] - y[p])  # f.(r_g - r_f), m^2/s^2
+    np.testing.assert_allclose(RHO[g], rho[p] * np.exp(work / c0**2), rtol=1e-14)
+    np.testing.assert_allclose(P[g], c0**2 * (RHO[g] - rho0), rtol=1e-12)
+    linear = P[p] + rho[p] * work
+    second_order = rho[p] * work**2 / (2 * c0**2)
+    np.testing.assert_allclose(P[g] - linear, second_order, rtol=1e-3, atol=1e-9)
+    assert np.abs(work).max() > 0.1
+    np.testing.assert_allclose(VOL[g], mass[p] / rho[p], rtol=1e-15)
     # mirrored positions: on the other side of the wall, at the same distance
     left = (mx == 1) & (my == 0)
     np.testing.assert_allclose(X[g][left], -x[p][left])

@@ -3,8 +3,9 @@
 Fluid particles only: positions x, y (m, tank frame, origin at the bottom-left corner), velocities
 u, v relative to the tank (m/s), density rho (kg/m^3) and the constant mass m (kg per metre of
 breadth). The initial state is a Cartesian lattice (cell centres, nx columns of width L/nx and N
-rows of height dr) in hydrostatic equilibrium: rho = rho0 + rho0 g (h_s - y)/c0^2 with h_s the
-local surface height, m = rho(0) * cell area, so every volume starts equal to its cell area.
+rows of height dr) in compressible hydrostatic equilibrium: dp/dy = -rho g with p = c0^2 (rho - rho0) gives
+rho = rho0 exp(g (h_s - y) / c0^2) (= rho0 + rho0 g (h_s - y)/c0^2 to first order) with h_s the
+local surface height; m = rho(0) * cell area, so every volume starts equal to its cell area.
 An optional initial elevation zeta(x) (m) stretches each column to the height h + zeta(x).
 """
 
@@ -55,7 +56,7 @@ def lattice(model: Model, density: float, elevation: Callable[[np.ndarray], np.n
     top = np.repeat(surface, model.ny)
     area = np.repeat(model.dx * surface / model.ny, model.ny)
     c2 = model.sound_speed**2
-    rho = density + density * model.gravity * (top - y) / c2
+    rho = density * np.exp(model.gravity * (top - y) / c2)
     return ParticleState(
         x=x,
         y=y,

@@ -203,8 +203,10 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
         g = n + k
         sgx = -1.0 if mx[k] != 0 else 1.0
         sgy = -1.0 if my[k] != 0 else 1.0
-        GRX[g] = sgx * GRX[p] + (1.0 - sgx) * RHO[p] * fx * inv_c2
-        GRY[g] = sgy * GRY[p] + (1.0 - sgy) * RHO[p] * fy * inv_c2
+        # gradient of rho_g(r_g) = rho_p(mirror of r_g) exp(f.(r_g - r_p)/c0^2), walls.fill_extended
+        e = RHO[g] / RHO[p]
+        GRX[g] = e * sgx * GRX[p] + (1.0 - sgx) * RHO[g] * fx * inv_c2
+        GRY[g] = e * sgy * GRY[p] + (1.0 - sgy) * RHO[g] * fy * inv_c2
         NUT[g] = NUT[p]
         NUD[g] = NUD[p]
         DUX[g] = sgx * DUX[p]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from campaign.sph.terms.forcing import ghost_pressure
+from campaign.sph.terms.forcing import ghost_density
 
 __all__ = ["build_ghosts", "ghost_position", "fill_extended"]
 
@@ -82,7 +82,8 @@ def fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy,
     """Fill the fluid-then-ghost arrays of one evaluation (sizes n + n_ghosts).
 
     U, V: free-slip velocities; UN, VN: no-slip velocities (equal to U, V for fluid particles);
-    P (Pa) from the linear EOS for fluid, body-force corrected for ghosts; VOL = m / rho (m^2).
+    RHO, P (Pa): the parent's extended by the body force for ghosts; VOL = m / rho (m^2) for fluid,
+    the parent's for ghosts.
     """
     n = x.size
     c2 = c0 * c0
@@ -106,7 +107,7 @@ def fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy,
         V[g] = -v[i] if my[k] != 0 else v[i]
         UN[g] = -u[i]
         VN[g] = -v[i]
-        pg = ghost_pressure(P[i], rho[i], fx, fy, xg - x[i], yg - y[i])
-        P[g] = pg
-        RHO[g] = rho0 + pg / c2
-        VOL[g] = mass[i] / RHO[g]
+        rg = ghost_density(rho[i], fx, fy, xg - x[i], yg - y[i], c0)
+        RHO[g] = rg
+        P[g] = c2 * (rg - rho0)
+        VOL[g] = VOL[i]

@@ -2,19 +2,23 @@
 
 In the frame moving with the tank the walls are at rest and the fluid feels
 f(t) = (-x''(t), -g) (m/s^2), x'' the sway acceleration. A mirror ghost at r_g of fluid particle f
-carries p_g = p_f + rho_f f.(r_g - r_f), the hydrostatic-plus-inertial extension of the pressure
-(dp/dn = rho f.n at the wall), and rho_g = rho0 + p_g / c0^2 from the linear equation of state.
+carries the hydrostatic-plus-inertial extension of the pressure (dp = rho f.dr, so dp/dn = rho f.n
+at the wall). With the linear equation of state p = c0^2 (rho - rho0) this integrates exactly to
+rho_g = rho_f exp(f.(r_g - r_f) / c0^2), p_g = c0^2 (rho_g - rho0); to first order
+p_g = p_f + rho_f f.(r_g - r_f) (sph-method.md 7.1). The exact form keeps the compressible
+hydrostatic state rho = rho0 exp(g (h_s - y) / c0^2) of the initial lattice in discrete balance.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 from numba import njit
 
 from campaign.scene import Scene
 
-__all__ = ["BodyForce", "ghost_pressure"]
+__all__ = ["BodyForce", "ghost_density"]
 
 
 class BodyForce:
@@ -33,6 +37,6 @@ class BodyForce:
 
 
 @njit(cache=True, inline="always")
-def ghost_pressure(p_f, rho_f, fx, fy, dxg, dyg):
-    """p_g = p_f + rho_f (fx dxg + fy dyg) (Pa), (dxg, dyg) = r_g - r_f."""
-    return p_f + rho_f * (fx * dxg + fy * dyg)
+def ghost_density(rho_f, fx, fy, dxg, dyg, c0):
+    """rho_g = rho_f exp((fx dxg + fy dyg) / c0^2) (kg/m^3), (dxg, dyg) = r_g - r_f (m)."""
+    return rho_f * math.exp((fx * dxg + fy * dyg) / (c0 * c0))

@@ -1,0 +1,98 @@
+"""Long physics checks of the SPH solver (sph-method.md 12.2-12.5 and issue 3), marked slow.
+
+Each prints its measured figures (run with -s to see them).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from campaign.scene import Probe, Scene, Sway, Tank
+from campaign.sph import Simulation, SPHSettings
+
+pytestmark = pytest.mark.slow
+
+T1 = 1.2651  # s, linear first natural period of the seed tank (sph-method.md 1)
+G = 9.81
+
+
+def smoothstep(s):
+    s = min(max(s, 0.0), 1.0)
+    return s**3 * (10 - 15 * s + 6 * s**2)
+
+
+def test_hydrostatic_pressure_at_n40():
+    """sph-method.md 12.2 at N = 40: time-averaged pressure error below the top 3 rows < 1 %."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+    sim = Simulation(scene, SPHSettings.preset("reference", resolution=40), 0.05)
+    errors = []
+    for t in np.arange(0.05, 1.0 + 1e-9, 0.05):
+        sim.advance(t)
+        p = sim.particles()
+        errors.append((p["p"] - 1000.0 * G * (0.35 - p["y"])) / (1000.0 * G * 0.35))
+    below = p["y"] < 0.35 - 3.5 * 0.35 / 40
+    mean_err = np.abs(np.mean(errors[9:], axis=0)[below]).max()
+    print(f"hydrostatic N=40: time-averaged max pressure error {mean_err:.4f}")
+    assert mean_err < 0.01
+
+
+def test_standing_wave_period_at_n40():
+    """Free first-mode standing wave, a = 5 mm: period within 1 % of T1; damping reported."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0),
+                  probes=(Probe("eta1", 0.01), Probe("eta99", 0.99)))
+    sim = Simulation(scene, SPHSettings.preset("reference", resolution=40), 0.005,
+                     initial_elevation=lambda x: 0.005 * np.cos(math.pi * x))
+    sim.advance(4.2 * T1)
+    t, eta = sim.series()
+    s = 0.5 * (eta[0] - eta[1])
+    ups = [t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k]) for k in range(len(s) - 1) if s[k] < 0 <= s[k + 1]]
+    period = float(np.mean(np.diff(ups)))
+    peaks = [s[k] for k in range(1, len(s) - 1) if s[k] > s[k - 1] and s[k] >= s[k + 1] and s[k] > 0.002]
+    decrement = float(np.mean(np.log(np.array(peaks[:-1]) / np.array(peaks[1:])))) if len(peaks) > 1 else math.nan
+    print(f"standing wave N=40: period {period:.5f} s ({period / T1 - 1:+.3%} vs T1), "
+          f"log decrement per period {decrement:.4f}, peaks {np.round(peaks, 5)}")
+    assert len(ups) >= 3
+    assert abs(period / T1 - 1) < 0.01
+
+
+@pytest.mark.parametrize("resolution", [20])
+def test_constant_lateral_acceleration_slope(resolution):
+    """A slowly ramped steady tank acceleration a tilts the surface to d eta/dx = -a/g."""
+    a = 0.5
+    ramp = 3.0 * T1
+    sim = Simulation(Scene.from_ratios(0.0, 1.0), SPHSettings.preset("reference", resolution=resolution), 0.01,
+                     tank_acceleration=lambda t: a * smoothstep(t / ramp))
+    sim.advance(ramp + 2.0 * T1)
+    t, eta = sim.series()
+    window = t >= ramp + T1 - 1e-9  # average over one sloshing period
+    x = sim.scene.probe_positions
+    level = eta[:, window].mean(axis=1)
+    slope = np.polyfit(x, level, 1)[0]  # eta = (h - H)/L and L = 1 m: d eta/dx
+    print(f"steady acceleration N={resolution}: slope {slope:.5f}, expected {-a / G:.5f} ({slope / (-a / G) - 1:+.2%})")
+    assert slope == pytest.approx(-a / G, rel=0.02)
+
+
+def forced_component(t, eta, period, start):
+    w = 2 * math.pi / period
+    w1 = 2 * math.pi / T1
+    sel = t >= start
+    tt = t[sel]
+    A = np.stack([np.cos(w * tt), np.sin(w * tt), np.cos(w1 * tt), np.sin(w1 * tt)], axis=1)
+    coef = np.linalg.lstsq(A, eta[sel], rcond=None)[0]
+    return math.hypot(coef[0], coef[1]), math.hypot(coef[2], coef[3])
+
+
+@pytest.mark.parametrize("resolution, tolerance", [(20, 0.03), (40, 0.02)])
+def test_forced_sway_against_linear_theory(resolution, tolerance):
+    """T = 1.5 T1, A/L = 0.01, 15 periods: forced amplitude of eta5 from the 5th period on vs 0.0086785."""
+    scene = Scene.from_ratios(0.01, 1.5)
+    period = scene.sway.period
+    sim = Simulation(scene, SPHSettings.preset("reference", resolution=resolution), period / 50)
+    sim.advance(15 * period)
+    t, eta = sim.series()
+    forced, free = forced_component(t, eta[scene.probe_names.index("eta5")], period, 4 * period)
+    err = forced / 0.0086785 - 1
+    print(f"forced sway N={resolution}: forced amplitude {forced:.6f} ({err:+.2%} vs linear 0.0086785), "
+          f"free-mode amplitude {free:.6f}, steps {sim.steps}")
+    assert abs(err) < tolerance

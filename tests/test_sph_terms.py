@@ -1,0 +1,76 @@
+"""Right-hand side on a lattice at rest in a (tilted) hydrostatic state: the renormalised density
+diffusion and the mirror ghosts keep it in equilibrium, the Molteni-Colagrossi variant does not."""
+
+import numba
+import numpy as np
+import pytest
+
+from campaign.scene import Scene, Sway, Tank
+from campaign.sph.model import Model
+from campaign.sph.neighbours import NeighbourLists
+from campaign.sph.rates import Rates
+from campaign.sph.settings import SPHSettings
+from campaign.sph.state import lattice
+from campaign.sph.sweeps import MODE_ALL, evaluate
+
+N = 14
+RHO0 = 1000.0
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+def rates_at_rest(diffusion, fx, fy=-9.81):
+    """Lattice in the hydrostatic state of the body force f = (fx, fy): p = rho0 f.(r - r_s) >= 0."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+    settings = SPHSettings.preset("reference", resolution=N, density_diffusion=diffusion, shifting="none")
+    model = Model.build(scene, settings)
+    st = lattice(model, RHO0)
+    ref = np.array([0.0 if fx < 0 else 1.0, 0.35 + abs(fx) / 9.81 * 1.0])  # highest surface point
+    # exact compressible hydrostatics of the linear EOS: d rho / rho = f.dr / c0^2
+    rho = RHO0 * np.exp((fx * (st.x - ref[0]) + fy * (st.y - ref[1])) / model.sound_speed**2)
+    mass = rho * model.dx * model.dy
+    nl = NeighbourLists(1.0, 1.0, model.support, 0.0)
+    nl.rebuild(st.x, st.y)
+    out = Rates.empty(st.n)
+    evaluate(st.x, st.y, st.u, st.v, rho, mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy,
+             model.prm, model.sw, MODE_ALL, out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface,
+             out.acc2, out.numax)
+    return st, model, out
+
+
+@pytest.mark.parametrize("fx", [0.0, -0.8, 0.8])
+@pytest.mark.parametrize("diffusion", ["antuono", "les"])
+def test_corrected_diffusion_vanishes_for_hydrostatic_density(diffusion, fx):
+    st, model, out = rates_at_rest(diffusion, fx)
+    # at rest the only density rate is the diffusion. The corrected flux cancels the linear part of
+    # rho exactly; what is left is the curvature of the exponential profile, rho0 (|f|/c0^2)^2,
+    # times the diffusivity (delta h c0 or nu_delta), walls included
+    kappa2 = (fx**2 + 9.81**2) / model.sound_speed**4
+    nu = 0.1 * model.h * model.sound_speed if diffusion == "antuono" else out.numax.max()
+    assert np.abs(out.drho).max() < 2.0 * nu * RHO0 * kappa2 + 1e-9
+
+
+def test_molteni_diffusion_is_not_hydrostatic():
+    st, model, out = rates_at_rest("molteni", 0.0)
+    scale = RHO0 * 9.81 / model.sound_speed**2 * model.h * model.sound_speed
+    top = st.y > 0.35 - 2 * model.dr
+    assert np.abs(out.drho[top]).max() > 1e-3 * scale
+
+
+@pytest.mark.parametrize("fx", [0.0, 0.8])
+def test_pressure_balances_the_body_force_next_to_walls(fx):
+    """Below the top rows the pressure gradient (ghosts included) cancels f within 0.2 % of |f|,
+    also in the rows and columns next to the walls, where half of the support is ghosts."""
+    st, model, out = rates_at_rest("antuono", fx)
+    acc = np.sqrt(out.acc2)
+    deep = st.y < 0.35 - 4.5 * model.dr - 0.08 * 0.5  # below the surface rows, tilted surface included
+    near_wall = deep & ((st.x < 2 * model.dr) | (st.x > 1 - 2 * model.dr) | (st.y < 2 * model.dr))
+    assert near_wall.sum() > 10
+    # the lattice moment M = 0.9992 I (test_sph_kernels) allows 0.08 %
+    assert acc[deep].max() < 0.002 * np.hypot(fx, 9.81)
