@@ -106,9 +106,13 @@ def test_snapshots_hold_the_hydrostatic_start_and_draw(short_run, tmp_path, caps
     np.testing.assert_array_equal(ds["time"].values, [0.0, round(0.1 / dt_out) * dt_out])
     assert ds.sizes["particle"] == read_run(short_run).attrs["particle_count"]
     first = ds.isel(snapshot=0)
-    # hydrostatic initial state: p = rho0 g (h - y)
-    expected = RHO0 * G * (ds.attrs["fill_depth"] - first["y"].values)
-    np.testing.assert_allclose(first["p"].values, expected, rtol=1e-9, atol=1e-9 * RHO0 * G)
+    # hydrostatic initial state of the weakly compressible fluid: dp/dy = -rho g with the linear
+    # equation of state p = c0^2 (rho - rho0) and p = 0 at the still level y = h gives
+    # rho = rho0 exp(g (h - y) / c0^2)
+    c0 = read_run(short_run).attrs["c0"]
+    rho = RHO0 * np.exp(G * (ds.attrs["fill_depth"] - first["y"].values) / c0**2)
+    np.testing.assert_allclose(first["rho"].values, rho, rtol=1e-12)
+    np.testing.assert_allclose(first["p"].values, c0**2 * (first["rho"].values - RHO0), rtol=1e-12)
     assert np.all(first["u"].values == 0.0) and np.all(first["v"].values == 0.0)
     # VTK collection written by the run
     pvd = short_run.with_name("short.snap.pvd")
