@@ -22,7 +22,7 @@ import xarray as xr  # noqa: E402
 from campaign.analysis.spectra import (  # noqa: E402
     FREE_MODE_LIMIT,
     amplitude_spectrum,
-    free_mode_ratio,
+    free_mode_check,
     phase_map,
     spectral_segment,
     stroboscopic_section,
@@ -71,10 +71,11 @@ def plot_signals(ds: xr.Dataset, probe: str = "eta5", transient_periods: float =
     ax.plot(spectrum.fstar[keep], spectrum.amplitude[keep], lw=0.9, color="black")
     for line in (1.0, 2.0, 3.0):
         ax.axvline(line, color="0.75", lw=0.8, ls=":")
-    ratio_free, separable = free_mode_ratio(segment, spectrum, ratio)
-    verdict = ("decayed" if ratio_free < FREE_MODE_LIMIT else "not decayed") if separable else "on a forced line"
+    free = free_mode_check(segment, spectrum, ratio)
+    verdict = ("decayed" if free.steady else "not decayed") if free.separable else "on a forced line"
     ax.axvline(ratio, color="tab:red", lw=1.0, ls="--",
-               label=f"free mode f1* = T/T1 = {ratio:.3g}: {ratio_free:.2%} of A(1), {verdict}")
+               label=f"free mode f1* = T/T1 = {ratio:.3g}: {free.ratio:.2%} of A(1), {verdict} "
+                     f"(limit {FREE_MODE_LIMIT:.0%})")
     ax.set_yscale("log")
     floor = max(float(spectrum.amplitude[keep].max()) * 1e-6, 1e-12)
     ax.set_ylim(floor, None)

@@ -1,0 +1,158 @@
+"""config/test.yaml end to end through `campaign sweep`: WEFD table, report, reuse, kill and resume."""
+
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from base64 import urlsafe_b64encode
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from campaign.analysis.wefd import maxima_statistics
+from campaign.errors import CampaignError
+from campaign.io import read_run, read_wefd
+from campaign.sweep import SweepBusy, SweepOptions, campaign_processes, run_sweep, sweep_lock
+from campaign.theory.linear import linear_eta_max
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+TABLE = Path("results/test/wefd/modal.nc")
+
+
+def _sweep_command(directory: Path, *extra: str, configfile: Path = REPO / "config" / "test.yaml") -> list[str]:
+    return [sys.executable, "-m", "campaign", "sweep", "--snakefile", str(REPO / "Snakefile"),
+            "--configfile", str(configfile), "--directory", str(directory), "--cores", "2", *extra]
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """The test campaign run once, uninterrupted, with its report."""
+    directory = tmp_path_factory.mktemp("campaign")
+    result = subprocess.run(_sweep_command(directory, "--report", str(directory / "report.html")),
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-4000:]
+    return directory
+
+
+def _t1(depth=0.35, length=1.0, g=9.81):
+    k = math.pi / length
+    return 2 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def test_wefd_table_of_the_test_campaign(finished):
+    table = read_wefd(finished / TABLE)
+    assert np.allclose(table["amplitude"], [0.01, 0.03]) and np.allclose(table["period_ratio"], [0.8, 1.3])
+    assert (table["status"].values == "ok").all() and (table["model"].values == "modal").all()
+    window = CONFIG["periods"] - CONFIG["transient_periods"]
+    assert (table["n_maxima"].values == window).all()
+    # the dask reduction equals a plain per-file reduction of the run files
+    runs = sorted((finished / "results/test/runs/modal").glob("*-*-*[0-9a-f].nc"))
+    assert len(runs) == 4
+    for path in runs:
+        ds = read_run(path)
+        stats = maxima_statistics(ds["time"].values, ds["eta"].values, ds.attrs["period"], CONFIG["transient_periods"])
+        point = table.sel(amplitude=ds.attrs["amplitude"], period_ratio=ds.attrs["period_ratio"], method="nearest")
+        np.testing.assert_allclose(point["eta_max_mean"].values, stats.eta_max_mean, rtol=1e-12)
+        np.testing.assert_allclose(point["eta_max_std"].values, stats.eta_max_std, rtol=1e-9, atol=1e-15)
+    # physics: damped steady states away from resonance; eta5 against the damped linear steady state
+    xi = CONFIG["regions"][0]["numerics"]["damping"]
+    excess = {}
+    for a in (0.01, 0.03):
+        for r in (0.8, 1.3):
+            point = table.sel(amplitude=a, period_ratio=r, method="nearest")
+            eta5 = float(point["eta_max_mean"].sel(probe="eta5"))
+            assert float(point["eta_max_std"].sel(probe="eta5")) < 0.02 * eta5  # steady: one maximum per period
+            assert float(point["eta_max_mean"].sel(probe="eta95")) == pytest.approx(eta5, rel=0.01)  # wall symmetry
+            linear = linear_eta_max(1.0, 0.35, 9.81, a, [r * _t1()], [0.05], damping=xi)[0, 0]
+            excess[a, r] = eta5 / linear - 1.0
+    # weakly nonlinear at A/L = 0.01 (theory.md 6: crests up to ~6 % above linear off resonance);
+    # the nonlinear excess (mode-2 set-up, relative size ~ A) grows clearly at A/L = 0.03
+    assert all(abs(excess[0.01, r]) < 0.08 for r in (0.8, 1.3))
+    assert all(excess[0.03, r] > excess[0.01, r] + 0.03 for r in (0.8, 1.3))
+
+
+def test_report_and_figures_exist(finished):
+    report = finished / "report.html"
+    assert report.is_file() and report.stat().st_size > 50_000
+    figures = finished / "results/test/figures"
+    for name in ("wefd-A0.01.png", "wefd-A0.03.png"):
+        assert (figures / name).stat().st_size > 10_000
+    assert len(list(figures.glob("signals-A0.03-T1.3-*.png"))) == 1
+    assert len(list(figures.glob("phase-A0.03-T1.3-*.png"))) == 1
+    summary = (finished / "results/test/summary.html").read_text()
+    assert "4 runs, 0 failed" in summary and "<td>run</td>" in summary
+
+
+def test_rerun_recomputes_nothing_and_extension_runs_only_new_points(finished, tmp_path):
+    dry = subprocess.run(_sweep_command(finished, "--dry-run"), capture_output=True, text=True, timeout=300)
+    assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr
+    extended = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    extended["regions"][0]["period_ratio"] = [0.8, 1.1, 1.3]
+    path = tmp_path / "extended.yaml"
+    path.write_text(yaml.safe_dump(extended))
+    dry = subprocess.run(_sweep_command(finished, "--dry-run", configfile=path), capture_output=True, text=True,
+                         timeout=300)
+    out = dry.stdout + dry.stderr
+    assert dry.returncode == 0
+    jobs = {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
+            if len(line.split()) == 2 and line.split()[1].isdigit()}
+    assert jobs["run"] == 2  # the two new points (A/L = 0.01, 0.03 at T/T1 = 1.1), nothing else
+
+
+def _completed_runs(directory: Path) -> dict[str, int]:
+    """Status files of the runs Snakemake has recorded as finished (no incomplete marker left)."""
+    out = {}
+    for path in (directory / "results/test/runs/modal").glob("*.status.json"):
+        marker = urlsafe_b64encode(str(path.relative_to(directory)).encode()).decode()
+        if not (directory / ".snakemake" / "incomplete" / marker).exists():
+            out[path.name] = path.stat().st_mtime_ns
+    return out
+
+
+@pytest.mark.slow
+def test_kill_and_resume_gives_the_same_table(finished, tmp_path):
+    runs = tmp_path / "results/test/runs/modal"
+    proc = subprocess.Popen(_sweep_command(tmp_path), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 300
+    while not _completed_runs(tmp_path) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # snakemake, the wrapper and every job, at once
+    proc.wait()
+    done_before = _completed_runs(tmp_path)
+    assert 1 <= len(done_before) < 4, "the kill should land mid-campaign"
+    assert any((tmp_path / ".snakemake/locks").iterdir())  # Snakemake's lock, left stale
+    assert not campaign_processes(tmp_path)
+    resumed = subprocess.run(_sweep_command(tmp_path), capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr[-4000:]
+    after = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.status.json")}
+    assert len(after) == 4 and all(after[name] == mtime for name, mtime in done_before.items())
+    a, b = read_wefd(tmp_path / TABLE), read_wefd(finished / TABLE)
+    for name in ("eta_max_mean", "eta_max_std", "n_maxima", "regime", "status"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):
+    options = SweepOptions(snakefile=REPO / "Snakefile", configfile=REPO / "config" / "test.yaml", directory=tmp_path)
+    # another sweep holds the lock
+    with sweep_lock(tmp_path):
+        with pytest.raises(SweepBusy, match="another campaign sweep is running"):
+            run_sweep(options)
+    # a Snakemake process (killed wrapper, live workflow) still works in the directory
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "snakemake", "--cores", "2"],
+                            cwd=tmp_path)
+    try:
+        time.sleep(0.2)
+        assert [pid for pid, _ in campaign_processes(tmp_path)] == [live.pid]
+        with pytest.raises(SweepBusy, match=f"still running \\(pid {live.pid}"):
+            run_sweep(options)
+    finally:
+        live.kill()
+        live.wait()
+    assert issubclass(SweepBusy, CampaignError)
