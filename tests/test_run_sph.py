@@ -198,6 +198,15 @@ def test_killed_run_resumes_bit_for_bit_and_refuses_a_foreign_checkpoint(whole_r
     _assert_same_run(whole_run, out)
 
 
+def test_snapshots_and_checkpoints_do_not_change_the_run(whole_run, tmp_path):
+    plain = tmp_path / "plain.nc"
+    _campaign(*COMMON, "--periods", "0.3", "--quiet", "--out", str(plain))
+    a, b = read_run(whole_run), read_run(plain)
+    assert a.attrs["steps"] == b.attrs["steps"]
+    np.testing.assert_array_equal(a["eta"].values, b["eta"].values)
+    np.testing.assert_array_equal(a["diagnostic_dt"].values, b["diagnostic_dt"].values)
+
+
 def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(whole_run, tmp_path):
     out = tmp_path / "stopped.nc"
     assert _start_and_stop(out, signal.SIGTERM, 0.06) == 128 + signal.SIGTERM
