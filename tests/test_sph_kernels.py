@@ -74,3 +74,13 @@ def test_viscous_operator_pins_k(field, component, expected):
         acc += pv * (-f * d[k])
     assert acc[component] == pytest.approx(expected, abs=0.01)
     assert acc[1] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_fused_kernel_matches_the_separate_functions():
+    from campaign.sph.kernels import kernel_w_and_factor
+
+    h = 0.02
+    for r in np.linspace(0.0, 0.045, 19):
+        w, f = kernel_w_and_factor(r, h)
+        assert w == pytest.approx(kernel_w(r, h), rel=1e-14, abs=1e-14)
+        assert f == pytest.approx(grad_factor(r, h), rel=1e-14, abs=1e-14)

@@ -11,7 +11,7 @@ import math
 
 from numba import njit
 
-__all__ = ["wendland_alpha", "kernel_w", "kernel_dwdr", "grad_factor", "kernel_w_vec"]
+__all__ = ["wendland_alpha", "kernel_w", "kernel_dwdr", "grad_factor", "kernel_w_and_factor", "kernel_w_vec"]
 
 
 @njit(cache=True, inline="always")
@@ -49,6 +49,18 @@ def grad_factor(r, h):
         return 0.0
     t = 1.0 - 0.5 * q
     return -35.0 / (4.0 * math.pi * h * h * h * h) * t * t * t
+
+
+@njit(cache=True, inline="always")
+def kernel_w_and_factor(r, h):
+    """(W, (dW/dr)/r) sharing one evaluation of (1 - q/2): the fused form the sweeps use."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0, 0.0
+    t = 1.0 - 0.5 * q
+    t3 = t * t * t
+    a = 7.0 / (4.0 * math.pi * h * h)
+    return a * t3 * t * (2.0 * q + 1.0), -5.0 * a / (h * h) * t3
 
 
 @njit(cache=True)

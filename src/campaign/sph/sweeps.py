@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from campaign.sph.freesurface import LAMBDA_INTERIOR, LAMBDA_SURFACE, inverse_2x2, min_eigenvalue_sym, scan_covers
-from campaign.sph.kernels import grad_factor, kernel_w
+from campaign.sph.kernels import grad_factor, kernel_w_and_factor
 from campaign.sph.terms.continuity import (
     diffusion_antuono_pair,
     diffusion_molteni_pair,
@@ -134,7 +134,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             if r2 >= r2max:
                 continue
             r = math.sqrt(r2)
-            f = grad_factor(r, h)
+            w, f = kernel_w_and_factor(r, h)
             vj = VOL[j]
             gx = -f * dx * vj
             gy = -f * dy * vj
@@ -154,7 +154,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
                 gyx += dv * gx
                 gyy += dv * gy
             if shifting:
-                wt = shift_weight(kernel_w(r, h), prm[P_WDR], prm[P_RT], sw[S_NT])
+                wt = shift_weight(w, prm[P_WDR], prm[P_RT], sw[S_NT])
                 shx += wt * gx
                 shy += wt * gy
         lxx, lxy, lyx, lyy = inverse_2x2(mxx, mxy, mxy, myy)
@@ -198,7 +198,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
 
     # ---- ghosts take their parents' first-order fields
     inv_c2 = 1.0 / (c0 * c0)
-    for k in prange(parent.size):
+    for k in range(parent.size):
         p = parent[k]
         g = n + k
         sgx = -1.0 if mx[k] != 0 else 1.0
