@@ -23,8 +23,6 @@ from campaign.errors import InputError
 from campaign.io import read_checkpoint, read_run, read_snapshots, read_status
 from campaign.runner import config_from_run_file
 
-pytest.importorskip("campaign.sph.solver")
-
 RHO0, G = 1000.0, 9.81
 COMMON = ["run", "--model", "sph", "--resolution", "10", "--amplitude", "0.01", "--period-ratio", "1.044", "--threads", "1"]
 
