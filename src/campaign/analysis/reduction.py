@@ -4,14 +4,17 @@
 built on ``time``, so opening reads metadata only) and combines them by their scalar coordinates
 (amplitude, period_ratio) with every combine option explicit. The preprocessing turns each file
 into a lazy per-run reduction (one dask task per file that reads that file's series, takes its
-maxima and labels its regime), so a run's series is in memory only while its task runs, and at
-most ``_OPEN_FILES`` files are held open: peak memory does not grow with the number of files. Files are opened one after the other
-(``parallel=False``): opening netCDF files from several threads at once crashes netCDF-C/HDF5;
-reads inside the tasks are serialised by xarray's HDF5 lock, the computation is parallel. A run whose ``status``
-attribute is not "ok" is not read: its point gets NaN statistics, ``n_maxima`` = 0, the regime
-``unclassified`` and its status in the table's ``status`` variable. Mixed models are allowed;
-``model`` says which produced each point. The runs must form a full (amplitude x period_ratio)
-grid, share the probes and the tank, and have one file per grid point.
+maxima and labels its regime), so a run's series is in memory only while its task runs and at
+most ``_OPEN_FILES`` files are held open. Files are opened and preprocessed one after the other
+(``parallel=True`` under dask's synchronous scheduler, so each opened file is released once
+reduced to its lazy point; opening netCDF files from several threads at once crashes
+netCDF-C/HDF5); the reductions then run on ``workers`` threads, their reads serialised by
+xarray's HDF5 lock. What stays per file is its small lazy point (about 50 kB).
+
+A run whose ``status`` attribute is not "ok" is not read: its point gets NaN statistics,
+``n_maxima`` = 0, the regime ``unclassified`` and its status in the table's ``status`` variable.
+Mixed models are allowed; ``model`` says which produced each point. The runs must form a full
+(amplitude x period_ratio) grid, share the probes and the tank, and have one file per grid point.
 
 ``reduce_campaign_loop`` does the same one file after the other without dask (reference and
 benchmark baseline).
@@ -217,13 +220,16 @@ def reduce_campaign(
     _check_options(transient_periods, method, scheduler, workers)
     files = collect_run_files(paths)
     prep = _Preprocess(transient_periods, method, probe, thresholds)
-    with dask.config.set(scheduler=scheduler, num_workers=workers), xr.set_options(file_cache_maxsize=_OPEN_FILES):
+    with xr.set_options(file_cache_maxsize=_OPEN_FILES):
         try:
-            lazy = xr.open_mfdataset(
-                [str(f) for f in files], engine="netcdf4", chunks=None, create_default_indexes=False,
-                preprocess=prep, parallel=False, combine="by_coords", compat="equals", data_vars="all",
-                coords="different", join="exact", combine_attrs="drop_conflicts",
-            )
+            # open + preprocess file by file (synchronous): each opened file is dropped as soon as
+            # it is reduced to its lazy point, and netCDF-C never opens two files at once
+            with dask.config.set(scheduler="synchronous"):
+                lazy = xr.open_mfdataset(
+                    [str(f) for f in files], engine="netcdf4", chunks=None, create_default_indexes=False,
+                    preprocess=prep, parallel=True, combine="by_coords", compat="equals", data_vars="all",
+                    coords="different", join="exact", combine_attrs="drop_conflicts",
+                )
         except CampaignError:
             raise
         except ValueError as exc:  # from combine_by_coords: not a grid, or different probes
@@ -234,7 +240,8 @@ def reduce_campaign(
             ) from exc
         try:
             prep.diagnose()
-            combined = lazy.compute()
+            with dask.config.set(scheduler=scheduler, num_workers=workers):
+                combined = lazy.compute()
         finally:
             lazy.close()
     table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
