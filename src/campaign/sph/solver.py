@@ -41,10 +41,14 @@ PROGRESS_EVERY = 20
 
 DIAGNOSTICS = (
     "time", "dt", "dt_acoustic", "dt_force", "dt_viscous", "max_density_deviation", "max_speed",
-    "kinetic_energy", "potential_energy", "volume", "free_surface_particles", "ghost_particles",
+    "kinetic_energy", "potential_energy", "compressible_energy", "frame_work", "volume",
+    "free_surface_particles", "ghost_particles",
     "neighbours_per_particle", "evaluations", "neighbour_builds",
 )
-"""Keys of ``Simulation.diagnostics()``, sampled with the probes."""
+"""Keys of ``Simulation.diagnostics()``, sampled with the probes. Energies in J per metre of
+breadth, tank frame: kinetic sum m u^2/2, potential sum m g y, compressible
+sum m c0^2 (ln(rho/rho0) + rho0/rho - 1), and the work of the frame force int sum m u_x f_x dt
+(midpoint rule per step); E_k + E_p + E_c - W_frame then shows the numerical dissipation."""
 
 
 class _System:
@@ -126,6 +130,7 @@ class Simulation:
         self._system = _System(self)
         self.integrator = INTEGRATORS[settings.integrator]()
         self._last_dt = 0.0
+        self._work = 0.0
         self._sample()
 
     # ----------------------------------------------------------------- public API
@@ -160,7 +165,10 @@ class Simulation:
         next_out = (self._n_out + 1) * self.output_interval
         target = min(next_out, t_limit)
         self._system.cap = target - self.time
+        u_old = self._state[2]
         new, dt, _ = self.integrator.step(self._system, self._state, self.time)
+        fx, _ = self.force(self.time + 0.5 * dt)
+        self._work += dt * fx * float(np.dot(self.mass, 0.5 * (u_old + new[2])))
         landed = dt == self._system.cap
         self._state = new
         self.time = target if landed else self.time + dt
@@ -196,7 +204,7 @@ class Simulation:
         t, eta = self.series()
         state = {
             "format": STATE_FORMAT, "time": self.time, "steps": self.steps, "n_out": self._n_out,
-            "last_dt": self._last_dt,
+            "last_dt": self._last_dt, "frame_work": self._work,
             "x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "mass": self.mass.copy(),
             "series_time": t, "series_eta": eta,
             "x_built": (nl.x_built if nl.x_built is not None else np.empty(0)).copy(),
@@ -220,6 +228,7 @@ class Simulation:
         sim.steps = int(state["steps"])
         sim._n_out = int(state["n_out"])
         sim._last_dt = float(state["last_dt"])
+        sim._work = float(state["frame_work"])
         eta = np.asarray(state["series_eta"])
         sim._series_t = [float(v) for v in state["series_time"]]
         sim._series_eta = [eta[:, k].copy() for k in range(eta.shape[1])]
@@ -263,6 +272,8 @@ class Simulation:
             "max_speed": float(np.sqrt(np.max(u * u + v * v))),
             "kinetic_energy": float(0.5 * np.sum(self.mass * (u * u + v * v))),
             "potential_energy": float(self.scene.gravity * np.sum(self.mass * y)),
+            "compressible_energy": float(m.sound_speed**2 * np.sum(self.mass * (np.log(rho / rho0) + rho0 / rho - 1.0))),
+            "frame_work": self._work,
             "volume": float(np.sum(self.mass / rho)),
             "free_surface_particles": int(r.surface.sum()) if r is not None else -1,
             "ghost_particles": nl.n_ghosts,
