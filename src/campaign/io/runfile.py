@@ -14,6 +14,7 @@ axis ``diagnostic_time`` (s), as variables ``diagnostic_<name>``, apart from the
 from __future__ import annotations
 
 import json
+import logging
 import math
 from datetime import datetime, timezone
 from pathlib import Path
@@ -41,6 +42,8 @@ __all__ = [
 MODELS = ("linear", "modal", "sph")
 """Models a run file may come from (attribute ``model``)."""
 
+log = logging.getLogger(__name__)
+
 REQUIRED_RUN_ATTRS = (
     "model", "amplitude", "period_ratio", "period", "tank_length", "tank_height", "fill_depth",
     "gravity", "ramp_periods", "status", "campaign_version",
@@ -56,6 +59,10 @@ DIAGNOSTIC_ATTRS: dict[str, dict[str, str]] = {
     "kinetic_energy": {"long_name": "kinetic energy of the fluid relative to the tank, per unit width", "units": "J m-1"},
     "potential_energy": {"long_name": "gravitational potential energy of the fluid above the bottom, per unit width",
                          "units": "J m-1"},
+    "compressible_energy": {"long_name": "elastic (compression) energy of the weakly compressible fluid, per unit width",
+                            "units": "J m-1"},
+    "frame_work": {"long_name": "work done on the fluid by the tank-frame body force since t = 0, per unit width",
+                   "units": "J m-1"},
     "volume": {"long_name": "fluid volume (area of the 2D fluid) from the particle masses and densities",
                "units": "m2"},
     "free_surface_particles": {"long_name": "fluid particles flagged as free surface", "units": "1"},
@@ -85,8 +92,9 @@ def _diagnostic_vars(diagnostics: Mapping[str, Any]) -> tuple[dict[str, Any], di
         if values.shape != t.shape:
             raise RunFileError(f"diagnostic {name!r} has shape {values.shape}, its time axis {t.shape}")
         meta = DIAGNOSTIC_ATTRS.get(name)
-        if meta is None:
-            raise RunFileError(f"diagnostic {name!r} has no long name and units in DIAGNOSTIC_ATTRS")
+        if meta is None:  # a diagnostic the solver added since: keep it, say what is missing
+            log.warning("diagnostic %r has no units in campaign.io.runfile.DIAGNOSTIC_ATTRS", name)
+            meta = {"long_name": f"solver diagnostic {name.replace('_', ' ')} (units not recorded)"}
         data[f"diagnostic_{name}"] = ("diagnostic_time", values, dict(meta))
     return coords, data
 
