@@ -18,7 +18,7 @@ from campaign.errors import CampaignError
 
 __all__ = ["main", "build_parser", "COMMAND_MODULES"]
 
-COMMAND_MODULES: tuple[str, ...] = ("run", "snapshot", "sweep", "wefd", "classify", "periods", "theory")
+COMMAND_MODULES: tuple[str, ...] = ("run", "snapshot", "sweep", "wefd", "classify", "periods", "theory", "fidelity")
 """Subcommand modules, in the order ``--help`` lists them."""
 
 
