@@ -61,9 +61,12 @@ def test_wefd_table_netcdf_and_csv(tmp_path):
         regime=np.full((2, 3), "periodic-monochromatic", dtype=object), model=np.full((2, 3), "linear", dtype=object),
         attrs={"fill_depth": 0.35, "tank_length": 1.0, "window": "steady state"},
     )
+    ds["status"] = (("amplitude", "period_ratio"), np.array([["ok"] * 3, ["ok", "diverged at t = 3 s", "ok"]], dtype=object))
     path = write_wefd(ds, tmp_path / "wefd.nc")
     back = read_wefd(path)
     np.testing.assert_array_equal(back["eta_max_mean"].values, ds["eta_max_mean"].values)
     csv = (tmp_path / "wefd.csv").read_text().splitlines()
     assert csv[0].startswith("amplitude,period_ratio,probe")
     assert len(csv) == 1 + 12
+    assert csv[0].endswith("regime,model,status")
+    assert sum("diverged at t = 3 s" in row for row in csv) == 2  # one row per probe of the failed point
