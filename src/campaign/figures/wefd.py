@@ -4,9 +4,10 @@ Like the reference paper's figures 2 and 5: the campaign's points (mean of the p
 of one probe, with bars of one standard deviation), marker and colour by regime label, over
 
 - linear theory (thin solid line; singular at T1 and T3, so it is clipped to the plot),
-- the Duffing-like steady branches (dashed, one line per branch; a dotted vertical segment at
-  each end of a branch where the response jumps to another branch),
-- the modal time integration (line with its std band),
+- the Duffing-like steady branches (dashed where stable, dotted where unstable; a dotted arrow
+  at each end of a stable branch where the response jumps to the other stable branch),
+- the modal time integration (line, std band, and the spread of its two forms when the table
+  carries ``eta_max_band_low/high``),
 
 with vertical lines at T3, 2 T3, 2 T2 and T1 (theory.md section 1). Failed runs (a status other
 than ok, or no finite maxima) are drawn as red crosses on the T/T1 axis.
@@ -59,22 +60,24 @@ def _select(ds: xr.Dataset, amplitude: float, probe: str) -> xr.Dataset | None:
     return ds.isel(amplitude=int(hit[0])).sel(probe=probe)
 
 
-def jump_segments(ratio: np.ndarray, branches: np.ndarray) -> list[tuple[float, float, float]]:
+def jump_segments(ratio: np.ndarray, branches: np.ndarray, stable: np.ndarray | None = None) -> list[tuple[float, float, float]]:
     """Vertical jumps of a multi-branch steady response: (T/T1, eta from, eta to).
 
-    ``branches`` has shape (n_branch, n_ratio) with NaN where a branch does not exist. Where a
-    branch ends (its next or previous point is NaN) and another branch exists at that last point,
-    the response has to jump to the nearest such branch: one segment per branch end.
+    ``branches`` has shape (n_branch, n_ratio) with NaN where a branch does not exist; ``stable``
+    (same shape, bool; default: all stable) says where a branch is stable. Where a stable branch
+    ends (its next or previous point is missing or unstable) and another stable branch exists at
+    that last point, the response jumps to the nearest such branch: one segment per branch end.
     """
+    branches = np.asarray(branches, float)
+    stable = np.isfinite(branches) if stable is None else (np.asarray(stable, bool) & np.isfinite(branches))
     out: list[tuple[float, float, float]] = []
     n_branch, n = branches.shape
     for b in range(n_branch):
-        ok = np.isfinite(branches[b])
+        ok = stable[b]
         for i in np.flatnonzero(ok):
-            ends = (i + 1 < n and not ok[i + 1]) or (i > 0 and not ok[i - 1])
-            if not ends:
+            if not ((i + 1 < n and not ok[i + 1]) or (i > 0 and not ok[i - 1])):
                 continue
-            others = [branches[o, i] for o in range(n_branch) if o != b and np.isfinite(branches[o, i])]
+            others = [branches[o, i] for o in range(n_branch) if o != b and stable[o, i]]
             if others:
                 target = min(others, key=lambda v: abs(v - branches[b, i]))
                 out.append((float(ratio[i]), float(branches[b, i]), float(target)))
@@ -111,12 +114,21 @@ def _draw_points(ax, point: xr.Dataset, label: str) -> float:
 
 
 def _draw_duffing(ax, point: xr.Dataset) -> float:
+    """Stable branch points dashed, unstable ones dotted, jumps between stable branches."""
     ratio = np.asarray(point["period_ratio"].values, float)
     values = np.asarray(point["eta_max_mean"].transpose("branch", "period_ratio").values, float)
-    for b, name in enumerate(point["branch"].values):
-        ax.plot(ratio, values[b], "--", color="tab:brown", lw=1.2, label="Duffing branches" if b == 0 else None)
-    for r, start, stop in jump_segments(ratio, values):
-        ax.plot([r, r], [start, stop], ":", color="tab:brown", lw=1.0)
+    if "stable" in point:
+        stable = np.asarray(point["stable"].transpose("branch", "period_ratio").values, bool)
+    else:
+        stable = np.isfinite(values)
+    for b in range(values.shape[0]):
+        ax.plot(ratio, np.where(stable[b], values[b], np.nan), "--", color="tab:brown", lw=1.2,
+                label="Duffing branches (stable)" if b == 0 else None)
+        if (~stable[b] & np.isfinite(values[b])).any():
+            ax.plot(ratio, np.where(~stable[b], values[b], np.nan), ":", color="tab:brown", lw=0.8)
+    for r, start, stop in jump_segments(ratio, values, stable):
+        ax.annotate("", xy=(r, stop), xytext=(r, start),
+                    arrowprops={"arrowstyle": "->", "color": "tab:brown", "lw": 0.8, "ls": ":"})
     finite = values[np.isfinite(values)]
     return float(finite.max()) if finite.size else 0.0
 
@@ -146,7 +158,10 @@ def plot_wefd(
         mean = np.asarray(point["eta_max_mean"].values, float)
         std = np.nan_to_num(np.asarray(point["eta_max_std"].values, float))
         ax.plot(ratio, mean, "-", color="tab:olive", lw=1.2, label="modal (time integration)")
-        ax.fill_between(ratio, mean - std, mean + std, color="tab:olive", alpha=0.2, lw=0)
+        ax.fill_between(ratio, mean - std, mean + std, color="tab:olive", alpha=0.25, lw=0)
+        if "eta_max_band_low" in point and "eta_max_band_high" in point:
+            ax.fill_between(ratio, point["eta_max_band_low"].values, point["eta_max_band_high"].values,
+                            color="tab:olive", alpha=0.12, lw=0, label="modal: spread of the two forms")
         if np.isfinite(mean).any():
             top = max(top, float(np.nanmax(mean)))
     duffing = theory.get("duffing")

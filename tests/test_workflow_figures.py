@@ -1,0 +1,64 @@
+"""campaign.figures for the campaign report: resonance lines, Duffing jumps, WEFD overlay, summary page."""
+
+import numpy as np
+import pytest
+
+from campaign.figures.summary import rule_wall_times, summary_html
+from campaign.figures.wefd import jump_segments, plot_wefd, resonance_lines
+from campaign.io import build_wefd_dataset
+
+
+def test_resonance_lines_match_the_natural_periods_of_the_seed_tank():
+    lines = resonance_lines(0.35, 1.0)
+    # theory.md section 1: T2/T1 = 0.64042, T3/T1 = 0.51721
+    assert lines["T1"] == 1.0
+    assert lines["T3"] == pytest.approx(0.51721, abs=1e-5)
+    assert lines["2 T3"] == pytest.approx(2 * 0.51721, abs=2e-5)
+    assert lines["2 T2"] == pytest.approx(2 * 0.64042, abs=2e-5)
+
+
+def test_jumps_connect_the_ends_of_stable_branches_only():
+    ratio = np.arange(6.0)
+    nan = np.nan
+    upper = [1.0, 2.0, 3.0, 4.0, nan, nan]      # ends at index 3
+    lower = [nan, nan, 0.5, 0.4, 0.3, 0.2]      # starts at index 2
+    middle = [nan, nan, 0.9, 1.5, nan, nan]     # unstable
+    branches = np.array([upper, lower, middle])
+    stable = np.array([[1, 1, 1, 1, 0, 0], [0, 0, 1, 1, 1, 1], [0, 0, 0, 0, 0, 0]], bool)
+    jumps = jump_segments(ratio, branches, stable)
+    assert sorted(jumps) == [(2.0, 0.5, 3.0), (3.0, 4.0, 0.4)]  # jump up at the lower fold, down at the upper
+    assert jump_segments(ratio, branches[:1]) == []             # a single branch never jumps
+
+
+def _table(mean, status):
+    shape = (1, 3, 1)
+    return build_wefd_dataset(
+        [0.03], [0.9, 1.0, 1.1], ["eta5"], [0.05], eta_max_mean=np.array(mean).reshape(shape),
+        eta_max_std=np.full(shape, 0.01), n_maxima=np.full(shape, 20),
+        regime=np.array([["periodic-monochromatic", "chaotic", "unclassified"]], dtype=object),
+        model=np.full((1, 3), "sph", dtype=object), attrs={"fill_depth": 0.35, "tank_length": 1.0},
+    ).assign(status=(("amplitude", "period_ratio"), np.array([status], dtype=object)))
+
+
+def test_wefd_figure_marks_regimes_and_failed_runs():
+    table = _table([0.1, 0.3, np.nan], ["ok", "ok", "time step below limit"])
+    fig = plot_wefd(0.03, {"sph": table}, {}, probe="eta5")
+    labels = sorted(fig.axes[0].get_legend_handles_labels()[1])
+    assert labels == ["sph: chaotic", "sph: failed run", "sph: periodic-monochromatic"]
+    assert fig.axes[0].get_ylim()[1] == pytest.approx(1.15 * 0.31)
+    # an amplitude the table does not hold draws nothing from it
+    assert plot_wefd(0.01, {"sph": table}, {}).axes[0].get_legend_handles_labels()[0] == []
+
+
+def test_summary_lists_failures_and_rule_times(tmp_path):
+    bench = tmp_path / "benchmarks" / "run" / "sph"
+    bench.mkdir(parents=True)
+    for name, seconds in (("a", 2.5), ("b", 4.0)):
+        (bench / f"{name}.tsv").write_text(f"s\th:m:s\tmax_rss\n{seconds}\t0:00:0{int(seconds)}\t100\n")
+    times = rule_wall_times(tmp_path / "benchmarks")
+    assert times == {"run": [2.5, 4.0]}
+    page = summary_html("demo", [{"name": "sph", "model": "sph", "amplitude": [0.03], "period_ratio": [1.0]}],
+                        {"a": {"status": "ok", "wall_time": 2.5}, "b": {"status": "diverged <at> t = 3", "wall_time": 4}},
+                        times)
+    assert "2 runs, 1 failed" in page and "diverged &lt;at&gt; t = 3" in page
+    assert "<td>run</td><td>2</td><td>6.5</td><td>3.25</td><td>4.00</td>" in page
