@@ -186,5 +186,6 @@ def plot_wefd(
     ax.set_ylabel(f"{probe}: mean of the per-period maxima (eta = (h_probe - h) / L)")
     ax.set_title(title or f"WEFD at A/L = {amplitude:g}, probe {probe}")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.8)
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.8)
     return fig
