@@ -85,6 +85,9 @@ def register(subparsers) -> None:
     p.add_argument("--vtk", action="store_true", help="also write the snapshots as VTK (RUN.snap.pvd + .vtu)")
     p.add_argument("--threads", type=_integer, help="numba threads (Snakemake's {threads}; default: numba's)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or progress log lines")
+    p.add_argument("--fidelity", choices=("fixed", "auto"), default="fixed",
+                   help="auto: --model is the most expensive model allowed; the cheapest valid one for the scene "
+                        "runs (campaign.fidelity; the choice and its reasons go into the run file)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the resolved configuration (YAML, every default filled in) and its fingerprint; run nothing")
     p.set_defaults(func=main)
@@ -99,6 +102,13 @@ def main(args: argparse.Namespace) -> int:
 
     options = {name: getattr(args, name) for name in SCENE_OPTIONS}
     numerics = read_numerics(args.numerics) if args.numerics else None
+    fidelity_attrs = {}
+    if args.fidelity == "auto":
+        if args.from_run is not None:
+            raise InputError("--fidelity", "auto", "chooses the model of a new scene; --from reruns the recorded model")
+        from campaign.fidelity.campaign import auto_run_options
+
+        options, fidelity_attrs = auto_run_options(options, numerics)
     if args.from_run is not None:
         config = config_from_run_file(args.from_run, options, numerics)
     else:
@@ -110,7 +120,8 @@ def main(args: argparse.Namespace) -> int:
         snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
     )
     if args.dry_run:
-        print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint()}, sort_keys=False), end="")
+        print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint(), **fidelity_attrs},
+                             sort_keys=False), end="")
         return 0
     reporter = ProgressReporter(quiet=args.quiet)
     received: list[int] = []
@@ -123,7 +134,7 @@ def main(args: argparse.Namespace) -> int:
     previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         with reporter.redirect_logging():
-            outcome = run_scene(config, args.out, controls, progress=reporter)
+            outcome = run_scene(config, args.out, controls, progress=reporter, extra_attrs=fidelity_attrs)
     except RunInterrupted as exc:
         reporter.close()
         print(f"campaign run: interrupted: {exc}", file=sys.stderr)

@@ -121,8 +121,11 @@ def _write_snapshots(config: RunConfig, out: Path, result: ModelOutput, vtk: boo
 
 
 def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None = None,
-              progress: ProgressCallback | None = None) -> RunOutcome:
+              progress: ProgressCallback | None = None, extra_attrs: dict[str, Any] | None = None) -> RunOutcome:
     """Run ``config`` and write its outputs beside ``out`` (see the module docstring).
+
+    ``extra_attrs`` (str/number values) are added to the run file's and status file's attributes:
+    provenance that does not change the series, such as the automatic fidelity choice.
 
     A model failure (SPH divergence, modal blow-up) is not an exception: the run file and the
     status file record it, and the outcome's ``status`` says why; the caller decides the exit code.
@@ -142,6 +145,7 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
         "steps": result.steps,
         "wall_time": wall,
         "fingerprint": config.fingerprint(),
+        **(extra_attrs or {}),
         **result.attrs,
     }
     units = "; ".join(f"{k} in {u}" for k, u in ATTRIBUTE_UNITS.items() if k in attrs)

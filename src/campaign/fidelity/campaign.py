@@ -1,0 +1,55 @@
+"""``fidelity: auto`` for campaign runs: one level per grid point, recorded with the run.
+
+A campaign point needs a run file, so the automatic choice of a campaign considers the levels
+with a ``campaign run`` model (``RUN_LEVELS``: linear, modal, sph) up to the region's ``model``,
+which becomes the ceiling: ``model: sph, resolution: 20, fidelity: auto`` runs each point with
+the cheapest of linear, modal and SPH(20) that is valid there. The Duffing steady state is a
+table, not a series; where it is valid the campaign's duffing theory table shows it.
+
+- ``auto_run_options(options, numerics)``: the ``campaign run`` options with the model (and the
+  resolution, dropped below SPH) chosen for the scene they describe, and the run-file attributes
+  that record the choice (``FidelityChoice.to_attrs``: level, reason, alternatives, criteria,
+  thresholds). ``campaign run --fidelity auto`` and ``campaign.grid`` both call it, so the run
+  id the workflow expects and the run that ``campaign run`` makes always agree.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from campaign.config import build_run_config
+from campaign.errors import InputError
+from campaign.fidelity.choice import FidelityChoice, choose
+from campaign.fidelity.criteria import DEFAULT_THRESHOLDS, FidelityThresholds
+from campaign.fidelity.levels import RUN_LEVELS, levels_up_to
+from campaign.scene import Scene
+
+__all__ = ["FIDELITY_MODES", "grid_choice", "auto_run_options"]
+
+FIDELITY_MODES = ("fixed", "auto")
+"""``fixed``: every point runs the given model; ``auto``: the model is the ceiling of the choice."""
+
+
+def grid_choice(scene: Scene, ceiling: str, resolution: int | None = None,
+                thresholds: FidelityThresholds = DEFAULT_THRESHOLDS) -> FidelityChoice:
+    """The choice among the run levels up to ``ceiling`` (a ``campaign run`` model) for ``scene``."""
+    if ceiling not in RUN_LEVELS:
+        raise InputError("model", ceiling, f"the ceiling of fidelity: auto must be one of {', '.join(RUN_LEVELS)}")
+    return choose(scene, thresholds, levels=levels_up_to(ceiling, RUN_LEVELS), resolution=resolution)
+
+
+def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[str, Any]] | None = None,
+                     thresholds: FidelityThresholds = DEFAULT_THRESHOLDS) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``campaign run`` options with the automatically chosen model, and the attributes recording it.
+
+    ``options["model"]`` (default sph) is the ceiling; its resolution (SPH) is the sph level's N.
+    """
+    ceiling = options.get("model") or RUN_LEVELS[-1]
+    base = build_run_config({**options, "model": ceiling}, numerics)
+    resolution = base.settings.resolution if ceiling == "sph" else None
+    choice = grid_choice(base.scene, ceiling, resolution, thresholds)
+    chosen = dict(options)
+    chosen["model"] = choice.run_model
+    if choice.run_model != "sph":
+        chosen["resolution"] = None
+    return chosen, {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
