@@ -23,16 +23,17 @@ def smoothstep(s):
 
 
 def test_hydrostatic_pressure_at_n40():
-    """sph-method.md 12.2 at N = 40: time-averaged pressure error below the top 3 rows < 1 %."""
+    """sph-method.md 12.2 at N = 40: pressure error below the top 3 rows < 1 %, averaged over
+    0.5 ... 1 s (the undamped acoustic ripple of delta-LES at rest, see test_sph_solver)."""
     scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
-    sim = Simulation(scene, SPHSettings.preset("reference", resolution=40), 0.05)
+    sim = Simulation(scene, SPHSettings.preset("reference", resolution=40), 0.005)
     errors = []
-    for t in np.arange(0.05, 1.0 + 1e-9, 0.05):
+    for t in np.arange(0.505, 1.0 + 1e-9, 0.005):
         sim.advance(t)
         p = sim.particles()
         errors.append((p["p"] - 1000.0 * G * (0.35 - p["y"])) / (1000.0 * G * 0.35))
     below = p["y"] < 0.35 - 3.5 * 0.35 / 40
-    mean_err = np.abs(np.mean(errors[9:], axis=0)[below]).max()
+    mean_err = np.abs(np.mean(errors, axis=0)[below]).max()
     print(f"hydrostatic N=40: time-averaged max pressure error {mean_err:.4f}")
     assert mean_err < 0.01
 

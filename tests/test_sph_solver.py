@@ -32,12 +32,12 @@ N_HYDRO = 20
 
 @pytest.fixture(scope="module")
 def hydrostatic():
-    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure errors sampled every 0.05 s."""
+    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure sampled every 5 ms."""
     numba.set_num_threads(1)
-    sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.05)
+    sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
     start = sim.particles()
     errors = []
-    for t in np.arange(0.05, 1.0 + 1e-9, 0.05):
+    for t in np.arange(0.505, 1.0 + 1e-9, 0.005):
         sim.advance(t)
         p = sim.particles()
         errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
@@ -45,16 +45,15 @@ def hydrostatic():
 
 
 def test_hydrostatic_pressure_level_and_drift(hydrostatic):
-    """sph-method.md 12.2 at coarse N: the undamped acoustic ripple of delta-LES at rest (+-1 %) is
-    averaged over 0.5 ... 1 s; its mean must stay within 2 % (the 1 % target is checked at N = 40
-    in the slow suite); velocity, level and drift meet the 12.2 targets as they are."""
+    """sph-method.md 12.2 targets at coarse N. delta-LES has no diffusion at rest, so the acoustic
+    ripple the free-surface rows launch (vertical quarter-wave, 4 h/c0 = 0.07 s) is not damped:
+    the pressure error is averaged over 0.5 ... 1 s (seven acoustic periods)."""
     sim, start, errors = hydrostatic
     p = sim.particles()
     g, h = 9.81, 0.35
     dr = h / N_HYDRO
     below = p["y"] < h - 3.5 * dr
-    assert np.abs(errors[9:].mean(axis=0)[below]).max() < 0.02
-    assert np.abs(errors[9:][:, below]).max() < 0.04
+    assert np.abs(errors.mean(axis=0)[below]).max() < 0.01
     assert np.hypot(p["u"], p["v"]).max() < 0.01 * math.sqrt(g * h)
     _, eta = sim.series()
     assert np.abs(eta).max() < 0.1 * dr
@@ -67,7 +66,7 @@ def test_particle_count_and_volume_conserved(hydrostatic):
     d = sim.diagnostics()
     assert sim.particles()["x"].size == start["x"].size == sim.n_fluid
     assert np.all(np.abs(d["volume"] / d["volume"][0] - 1.0) < 5e-3)
-    np.testing.assert_allclose(d["time"], np.arange(d["time"].size) * 0.05, atol=1e-12)
+    np.testing.assert_allclose(d["time"], np.arange(d["time"].size) * 0.005, atol=1e-12)
     assert d["max_density_deviation"].max() < 0.01
     assert np.all(d["dt"][1:] > 0)
 
