@@ -61,10 +61,6 @@ properties:
     type: integer
     minimum: 1
     default: 60
-  checkpoint_every:
-    description: simulated seconds between checkpoints of a run (default from campaign run)
-    type: number
-    exclusiveMinimum: 0
   scene:
     description: the physical problem shared by every run
     type: object
@@ -92,7 +88,11 @@ properties:
       required: [name, model, amplitude, period_ratio]
       properties:
         name: {description: region name (its WEFD table is wefd/<name>.nc), type: string, pattern: "^[A-Za-z0-9_]+$"}
-        model: {description: model of every run of the region, enum: [linear, modal, sph]}
+        model: {description: "model of every run of the region (with fidelity auto: the most expensive one allowed)", enum: [linear, modal, sph]}
+        fidelity:
+          description: "fixed: every point runs the model; auto: each point runs the cheapest valid model up to it (campaign fidelity)"
+          enum: [fixed, auto]
+          default: fixed
         amplitude: {$ref: "#/definitions/amplitude_axis"}
         period_ratio: {$ref: "#/definitions/period_axis"}
         periods: {description: "duration (forcing periods)", type: number, exclusiveMinimum: 0, maximum: 10000}

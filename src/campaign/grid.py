@@ -14,6 +14,10 @@ point and region, with
   ids, hence new runs, never a silent reuse of old files; what does not change the series
   (threads, checkpoints, the WEFD window) is left out, so changing it reuses completed runs.
 
+A region with ``fidelity: auto`` gets one model per point: its ``model`` is the ceiling and
+each point runs the cheapest valid model up to it (``campaign.fidelity.campaign``); the run
+file records the level and the reason.
+
 Paths are relative to the campaign's results folder, ``results/<name>/``.
 """
 
@@ -93,7 +97,10 @@ class RunSpec:
     ``options`` are the other ``campaign run`` options that change the result (scene, periods,
     resolution); ``numerics`` is the --numerics document ``{model: {key: value}}``;
     ``fingerprint`` is ``campaign run``'s own fingerprint of the resolved configuration and
-    ``period`` the forcing period T (s).
+    ``period`` the forcing period T (s). With ``fidelity`` "auto" (campaign.fidelity.campaign),
+    ``model`` is the one chosen for the point and ``ceiling`` the region's model, which
+    ``campaign run --fidelity auto`` receives and chooses from again (the same deterministic
+    choice, so the run lands at ``path``).
     """
 
     region: str
@@ -104,6 +111,8 @@ class RunSpec:
     numerics: Mapping[str, Any] = field(default_factory=dict)
     fingerprint: str = ""
     period: float = 0.0
+    fidelity: str = "fixed"
+    ceiling: str = ""
 
     @property
     def run_id(self) -> str:
@@ -122,7 +131,9 @@ class RunSpec:
 
     def arguments(self) -> list[str]:
         """``campaign run`` arguments for this run (without --numerics, --threads, --out)."""
-        args = ["--model", self.model, "--amplitude", self.amplitude, "--period-ratio", self.period_ratio]
+        args = ["--model", self.ceiling or self.model, "--amplitude", self.amplitude, "--period-ratio", self.period_ratio]
+        if self.fidelity == "auto":
+            args += ["--fidelity", "auto"]
         for key, value in self.options.items():
             option = "--" + key.replace("_", "-")
             if key == "probes":
@@ -159,16 +170,24 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
     elif region.get("resolution") is not None:
         raise InputError(f"{key}.resolution", region["resolution"], "applies to model sph only")
     numerics = {model: dict(region.get("numerics") or {})} if region.get("numerics") else {}
+    fidelity = region.get("fidelity", "fixed")
+    if fidelity not in ("fixed", "auto"):
+        raise InputError(f"{key}.fidelity", fidelity, "must be fixed or auto")
     for amplitude in parse_axis(region["amplitude"], f"{key}.amplitude"):
         for ratio in parse_axis(region["period_ratio"], f"{key}.period_ratio"):
             values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **options}
             try:
+                if fidelity == "auto":
+                    from campaign.fidelity.campaign import auto_run_options
+
+                    values, _ = auto_run_options(values, numerics)
                 run = build_run_config(values, numerics)
             except InputError as exc:
                 raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
             yield RunSpec(
-                region=region["name"], model=model, amplitude=amplitude, period_ratio=ratio,
+                region=region["name"], model=run.model, amplitude=amplitude, period_ratio=ratio,
                 options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
+                fidelity=fidelity, ceiling=model if fidelity == "auto" else "",
             )
 
 
