@@ -96,8 +96,9 @@ def _reduce_series(time, eta, attrs, transient_periods, method, index, threshold
     return np.column_stack([stats.eta_max_mean, stats.eta_max_std, stats.n_maxima, np.full(eta.shape[0], code)])
 
 
-def _point(amplitude, ratio, probes, probe_x, block, model, status, tank) -> xr.Dataset:
-    """One grid point: its (n_probes, 4) block (mean, std, n_maxima, regime code) on (amplitude, period_ratio)."""
+def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, fidelity=("", "")) -> xr.Dataset:
+    """One grid point: its (n_probes, 4) block (mean, std, n_maxima, regime code) on (amplitude, period_ratio),
+    with the run's automatic fidelity level and reason (empty when its model was fixed)."""
     point = ("amplitude", "period_ratio")
     return xr.Dataset(
         data_vars={
@@ -107,6 +108,8 @@ def _point(amplitude, ratio, probes, probe_x, block, model, status, tank) -> xr.
             "regime_code": (point, block[None, None, 0, 3]),
             "model": (point, np.array([[model]], dtype=object)),
             "status": (point, np.array([[status]], dtype=object)),
+            "fidelity_level": (point, np.array([[fidelity[0]]], dtype=object)),
+            "fidelity_reason": (point, np.array([[fidelity[1]]], dtype=object)),
         },
         coords={
             "amplitude": [amplitude],
@@ -166,8 +169,9 @@ class _Preprocess:
         else:
             out = np.column_stack([np.full((n_probes, 2), np.nan), np.zeros(n_probes), np.full(n_probes, -1.0)])
         tank = tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)
+        fidelity = (str(ds.attrs.get("fidelity_level", "")), str(ds.attrs.get("fidelity_reason", "")))
         return _point(amplitude, ratio, probes, probe_x, out,
-                      str(ds.attrs["model"]), status, tank)
+                      str(ds.attrs["model"]), status, tank, fidelity)
 
     def diagnose(self) -> None:
         _diagnose(self.seen)
@@ -187,6 +191,13 @@ def _table(combined: xr.Dataset, attrs: dict) -> xr.Dataset:
     )
     table["status"] = (("amplitude", "period_ratio"), np.asarray(combined["status"].values, dtype=object),
                        {"long_name": "run status: ok, or why the run failed (then the point is NaN)"})
+    levels = np.asarray(combined["fidelity_level"].values, dtype=object)
+    if any(levels.ravel()):
+        table["fidelity_level"] = (("amplitude", "period_ratio"), levels,
+                                   {"long_name": "fidelity level chosen automatically for the run (campaign.fidelity)"})
+        table["fidelity_reason"] = (("amplitude", "period_ratio"),
+                                    np.asarray(combined["fidelity_reason"].values, dtype=object),
+                                    {"long_name": "why that level: the criteria that failed for the cheaper levels"})
     failed = int((table["status"] != "ok").sum())
     if failed:
         log.warning("%d of %d runs failed; their points are NaN (see the status variable)", failed, table["status"].size)
@@ -273,7 +284,8 @@ def reduce_campaign_loop(
         block = np.column_stack([r["eta_max_mean"].values, r["eta_max_std"].values,
                                  r["n_maxima"].values.astype(float), np.full(r.sizes["probe"], code)])
         reduced.append(_point(float(r["amplitude"]), float(r["period_ratio"]), r["probe"].values,
-                              r["probe_x"].values, block, str(r["model"].values), str(r["status"].values), tank))
+                              r["probe_x"].values, block, str(r["model"].values), str(r["status"].values), tank,
+                              (str(ds.attrs.get("fidelity_level", "")), str(ds.attrs.get("fidelity_reason", "")))))
     _diagnose(seen)
     try:
         combined = _combine(reduced)

@@ -1,0 +1,72 @@
+"""fidelity: auto in a campaign: one model per grid point, the same in the grid and in campaign run,
+recorded in the run file and in the WEFD table."""
+
+import json
+
+import pytest
+import xarray as xr
+
+from campaign.analysis.reduction import reduce_campaign_loop
+from campaign.cli import main
+from campaign.errors import InputError
+from campaign.fidelity.campaign import auto_run_options, grid_choice
+from campaign.grid import expand_runs
+from campaign.scene import Scene
+
+
+def _config(model="modal", fidelity="auto", **region):
+    return {
+        "name": "fid", "periods": 30, "transient_periods": 20, "scene": {},
+        "regions": [{"name": "auto", "model": model, "fidelity": fidelity, "amplitude": [0.001, 0.01],
+                     "period_ratio": [0.7, 1.5], **region}],
+    }
+
+
+def test_grid_points_get_their_level_and_run_lands_on_the_expected_path(tmp_path):
+    specs = expand_runs(_config())
+    models = {(s.amplitude, s.period_ratio): s.model for s in specs}
+    for s in specs:
+        expected = grid_choice(Scene.from_ratios(float(s.amplitude), float(s.period_ratio)), "modal").run_model
+        assert s.model == expected
+        assert s.ceiling == "modal" and s.arguments()[:2] == ["--model", "modal"]
+        assert "--fidelity" in s.arguments()
+    assert set(models.values()) == {"linear", "modal"}, models  # both levels occur on this grid
+    paths = []
+    for s in specs:
+        out = tmp_path / s.path
+        assert main(["run", *s.arguments(), "--out", str(out), "--quiet"]) == 0
+        ds = xr.open_dataset(out)
+        assert ds.attrs["model"] == s.model == ds.attrs["fidelity_level"]
+        assert ds.attrs["fingerprint"].startswith(s.fingerprint[:10])
+        assert ds.attrs["fidelity_ceiling"] == "modal" and ds.attrs["fidelity_reason"].startswith(s.model)
+        criteria = json.loads(ds.attrs["fidelity_criteria"])
+        assert criteria and all("value" in c and "held" in c for c in criteria)
+        ds.close()
+        paths.append(out)
+    table = reduce_campaign_loop(paths, transient_periods=20)
+    for (a, r), model in models.items():
+        point = table.sel(amplitude=float(a), period_ratio=float(r))
+        assert str(point["fidelity_level"].values) == model == str(point["model"].values)
+        assert str(point["fidelity_reason"].values).startswith(model)
+
+
+def test_fixed_regions_are_unchanged_and_carry_no_level(tmp_path):
+    specs = expand_runs(_config(fidelity="fixed"))
+    assert {s.model for s in specs} == {"modal"}
+    assert all("--fidelity" not in s.arguments() and s.ceiling == "" for s in specs)
+    with pytest.raises(InputError, match="fidelity"):
+        expand_runs(_config(fidelity="sometimes"))
+
+
+def test_auto_options_drop_the_resolution_below_sph():
+    options, attrs = auto_run_options({"model": "sph", "amplitude": 0.001, "period_ratio": 1.5, "resolution": 20})
+    assert options["model"] == "linear" and options["resolution"] is None
+    assert attrs["fidelity_level"] == "linear" and attrs["fidelity_ceiling"] == "sph"
+    options, attrs = auto_run_options({"model": "sph", "amplitude": 0.03, "period_ratio": 0.867, "resolution": 20})
+    assert options["model"] == "sph" and options["resolution"] == 20
+    assert "modal rejected" in attrs["fidelity_reason"]
+
+
+def test_run_refuses_auto_with_from(capsys, tmp_path):
+    assert main(["run", "--fidelity", "auto", "--from", str(tmp_path / "x.nc"), "--out", str(tmp_path / "y.nc")]) == 2
+    assert "--fidelity" in capsys.readouterr().err
