@@ -12,8 +12,9 @@ therefore
    campaign's and whose command line runs snakemake or ``campaign run``) and refuses to go on
    while there are any, naming them;
 3. only then removes a stale Snakemake lock (``snakemake --unlock``), and runs
-   ``snakemake --rerun-incomplete --keep-going``: completed runs are kept, interrupted ones rerun
-   and continue from their checkpoints (``campaign run`` resumes by default);
+   ``snakemake --rerun-incomplete --keep-going`` (rerun triggers: ``RERUN_TRIGGERS``): completed
+   runs are kept, interrupted ones rerun and continue from their checkpoints (``campaign run``
+   resumes by default);
 4. builds the HTML report when asked.
 
 Linux only for the process check (``/proc``); elsewhere it relies on the flock alone and says so.
@@ -33,11 +34,15 @@ from typing import Iterator, Sequence
 
 from campaign.errors import CampaignError, InputError
 
-__all__ = ["SweepBusy", "SweepOptions", "campaign_processes", "sweep_lock", "stale_snakemake_lock", "run_sweep"]
+__all__ = ["RERUN_TRIGGERS", "SweepBusy", "SweepOptions", "campaign_processes", "sweep_lock", "stale_snakemake_lock", "run_sweep"]
 
 log = logging.getLogger(__name__)
 
 LOCK_NAME = "campaign-sweep.lock"
+
+RERUN_TRIGGERS = ("mtime", "params", "input", "software-env")
+"""Snakemake's default triggers less ``code``: run ids already name every result-changing setting,
+so editing a rule's command or a figure script must not re-run hours of simulations."""
 
 
 class SweepBusy(CampaignError):
@@ -162,7 +167,8 @@ def run_sweep(options: SweepOptions) -> int:
         if stale_snakemake_lock(options.directory) and not options.dry_run:
             log.warning("removing the stale Snakemake lock of a killed campaign in %s", options.directory)
             subprocess.run(_snakemake(options, "--unlock"), check=True, stdout=subprocess.DEVNULL)
-        args = ["--cores", str(options.cores), "--rerun-incomplete", "--keep-going", *options.extra]
+        args = ["--rerun-triggers", *RERUN_TRIGGERS, "--cores", str(options.cores), "--rerun-incomplete",
+                "--keep-going", *options.extra]
         if options.dry_run:
             args.append("--dry-run")
         code = subprocess.call(_snakemake(options, *args))

@@ -24,12 +24,12 @@ def _snapshot_times(spec):
 
 
 def run_arguments(wildcards):
+    """Only result-changing options (they are params, a rerun trigger); checkpoints keep their
+    default (every 300 s of wall time) so that no control setting can re-run a completed run."""
     spec = RUNS[wildcards.run_id]
     args = spec.arguments()
     if spec.numerics:
         args += ["--numerics", _numerics_path(spec)]
-    if "checkpoint_every" in config:
-        args += ["--checkpoint-every", format_value(config["checkpoint_every"])]
     if spec.model == "sph":
         args += ["--snapshots", _snapshot_times(spec)]
     return " ".join(args)

@@ -11,6 +11,7 @@ keep-going: true               # a failed job does not stop the other runs
 rerun-incomplete: true         # a job killed by the scheduler (time limit, preemption) reruns ...
 retries: 2                     # ... up to twice; campaign run resumes from its checkpoint
 printshellcmds: true
+rerun-triggers: [mtime, params, input, software-env]   # not code: run ids name every setting
 default-resources:
   # slurm_partition: "compute"  # your partition
   # slurm_account: "project"    # your account, if the cluster requires one
