@@ -5,7 +5,16 @@ series and diagnostics; ``Simulation`` gives step-wise control, progress callbac
 save/restore (``get_state``/``from_state``); ``SPHSettings`` holds every numerics knob with the
 presets "reference" and "fast". Failures raise campaign.errors.SolverDivergence.
 Method and constants: ../shared/sph-method.md (kept beside the repository).
+
+Threads: numba's OpenMP layer busy-waits at the barriers between the parallel sweeps by default;
+on a shared machine that made two threads 5x slower than one (benchmarks/sph_throughput.py).
+Importing this package therefore sets OMP_WAIT_POLICY=passive unless the environment already
+chooses a policy (it only acts if numba has not started its thread pool yet).
 """
+
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 from campaign.sph.settings import PRESETS, SPHSettings
 from campaign.sph.solver import SPHResult, Simulation, simulate
