@@ -1,0 +1,78 @@
+"""Every registered integrator against an exact solution: convergence order on an oscillator.
+
+The mock system has the solver's interface (rates, choose_dt): x' = u, u' = -omega^2 x per
+particle and rho' = -u, so rho + x is invariant; the order follows from the error ratio at dt and
+dt/2.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from campaign.sph.integrators import INTEGRATORS
+from campaign.sph.rates import Rates
+
+OMEGA = 2.0
+
+
+class Oscillator:
+    """x' = u, u' = -omega^2 x per particle (both directions), rho' = -u."""
+
+    def __init__(self, dt):
+        self.dt = dt
+
+    def rates(self, state, t, mode=0):
+        x, y, u, v, rho = state
+        r = Rates.empty(x.size)
+        r.dx[:] = u
+        r.dy[:] = v
+        r.du[:] = -OMEGA**2 * x
+        r.dv[:] = -OMEGA**2 * y
+        r.drho[:] = -u  # rho + x stays constant
+        return r
+
+    def choose_dt(self, rates, state):
+        return self.dt
+
+
+def run(name, dt, t_end=2.0):
+    integ = INTEGRATORS[name]()
+    system = Oscillator(dt)
+    state = (np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([OMEGA]), np.array([5.0]))
+    t = 0.0
+    for _ in range(int(round(t_end / dt))):
+        state, used, _ = integ.step(system, state, t)
+        t += used
+    exact = (math.cos(OMEGA * t), math.sin(OMEGA * t), -OMEGA * math.sin(OMEGA * t), OMEGA * math.cos(OMEGA * t))
+    err = max(abs(state[k][0] - exact[k]) for k in range(4))
+    return err, state[4][0] + state[0][0]
+
+
+@pytest.mark.parametrize("name, order", [("rk4", 4), ("verlet", 2)])
+def test_convergence_order(name, order):
+    assert set(INTEGRATORS) == {"rk4", "verlet"}
+    e1, _ = run(name, 0.02)
+    e2, _ = run(name, 0.01)
+    assert math.log2(e1 / e2) == pytest.approx(order, abs=0.3)
+
+
+@pytest.mark.parametrize("name", sorted(INTEGRATORS))
+def test_density_follows_the_rates(name):
+    _, invariant = run(name, 0.01)
+    assert invariant == pytest.approx(6.0, abs=1e-4)
+
+
+def test_verlet_is_stable_below_omega_dt_2_and_rk4_below_2p8():
+    """Acoustic stability limits on the imaginary axis (sph-method.md 8.1): omega dt < 2 for the
+    symplectic Verlet, 2 sqrt 2 for RK4; just above them the solution grows."""
+    def amplitude(name, z):
+        integ = INTEGRATORS[name]()
+        system = Oscillator(z / OMEGA)
+        state = (np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([0.0]), np.array([0.0]))
+        for _ in range(300):
+            state, _, _ = integ.step(system, state, 0.0)
+        return abs(state[0][0]) + abs(state[2][0]) / OMEGA
+
+    assert amplitude("verlet", 1.95) < 3.0 and amplitude("verlet", 2.05) > 1e3
+    assert amplitude("rk4", 2.75) < 3.0 and amplitude("rk4", 2.9) > 1e3
