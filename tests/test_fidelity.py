@@ -34,7 +34,7 @@ def test_tiny_amplitude_far_from_resonance_is_linear():
     ratios = [r for r in _random_ratios(60) if _far_from_resonances(r, 0.08)]
     assert len(ratios) > 20
     for ratio in ratios:
-        for amplitude in (1e-4, 5e-4):
+        for amplitude in (1e-4, 3e-4):
             c = choose(Scene.from_ratios(amplitude, ratio))
             assert c.level == "linear", (amplitude, ratio, c.summary)
             assert c.valid and not c.rejected
@@ -116,6 +116,27 @@ def test_chosen_theory_is_within_the_tolerance_of_the_modal_odes():
         theory = c.measures.linear_eta[1] if c.level == "linear" else c.measures.duffing_eta[1]
         if c.level in ("linear", "duffing"):
             assert abs(theory / ode - 1) < DEFAULT_THRESHOLDS.wefd_tolerance, (c.summary, theory, ode)
+
+
+def test_second_order_estimate_bounds_the_linear_error_against_the_odes():
+    """The linear criterion's value bounds |linear / ODE - 1| at every probe away from nodes."""
+    from campaign.analysis.wefd import maxima_statistics
+    from campaign.theory.modal import ModalSettings, integrate_many
+
+    ratios = [r for r in RNG.uniform(0.62, 1.5, 40) if _far_from_resonances(r, 0.06)][:5]
+    points = [(a, r) for a in (0.003, 0.01) for r in ratios]
+    scenes = [Scene.from_ratios(a, r) for a, r in points]
+    results = integrate_many(scenes, ModalSettings(damping=DEFAULT_THRESHOLDS.damping), 300, 50)
+    checked = 0
+    for scene, res in zip(scenes, results):
+        m = scene_measures(scene)
+        ode = maxima_statistics(res.time, res.eta, scene.sway.period, transient_periods=250).eta_max_mean
+        top = max(m.linear_eta)
+        for p, lin in enumerate(m.linear_eta):
+            if lin >= DEFAULT_THRESHOLDS.node_fraction * top:
+                assert abs(lin / ode[p] - 1) <= m.second_order_amplitude / lin, (scene.period_ratio, p)
+                checked += 1
+    assert checked >= 30
 
 
 def test_override_is_recorded_and_warns_when_invalid(caplog):

@@ -9,8 +9,11 @@ reused as they are, so a theory table and the fidelity choice never disagree on 
 The common principle: a level is valid where the leading term it leaves out is estimated below
 ``wefd_tolerance`` of its answer.
 
-- linear: second-order ratio (mode 2), mode-3 second-order ratio and cubic ratio below
-  ``wefd_tolerance``; the validity flags for linear (near T1, T3, 2 T2, 3 T3, roof, |beta1|/L).
+- linear: the second-order terms of modes 1 and 3 relative to the linear eta at every probe
+  that is not near a node of the linear response (linear eta >= ``node_fraction`` of its
+  largest value over the probes; the centre probe, where linear eta is 0, is never such a
+  probe) and the cubic ratio below ``wefd_tolerance``; the validity flags for linear (near T1,
+  T3, 2 T2, 3 T3, roof, |beta1|/L).
 - duffing: inside the secular range, the validity flags for duffing (with the spread of the two
   m evaluations as its band), one stable branch (inside a hysteresis loop the state depends on
   the history: a time integration decides), and the spring type settled: m(sigma) and m(sigma1)
@@ -49,6 +52,10 @@ class FidelityThresholds:
     """Modal damping ratio of the estimates (the modal run's default)."""
     wefd_tolerance: float = 0.05
     """Largest estimated relative WEFD error of a level's leading neglected term."""
+    node_fraction: float = 0.25
+    """Probes whose linear eta is below this fraction of the largest one are near a node of the
+    linear response and do not enter the linear criterion (their relative error is large on a
+    small answer: the wall probes near T/T1 = 0.6, the centre probe always)."""
     ordering_tolerance: float = 0.5
     """Largest |beta2| / |beta1| of the Moiseev ordering beta2 = O(beta1^2) << beta1."""
     critical_depth_margin: float = 0.02
@@ -182,11 +189,19 @@ def _spring_type(m: SceneMeasures, th: FidelityThresholds) -> Criterion:
     )
 
 
+def _second_order_error(m: SceneMeasures, th: FidelityThresholds) -> float:
+    """Largest second-order amplitude / linear eta over the probes away from nodes."""
+    eta = [e for e in m.linear_eta if math.isfinite(e)]
+    top = max(eta) if eta else math.nan
+    if not (math.isfinite(top) and top > 0):
+        return math.inf
+    return max(m.second_order_amplitude / e for e in eta if e >= th.node_fraction * top)
+
+
 def _linear(m: SceneMeasures, th: FidelityThresholds) -> list[Criterion]:
     tol = th.wefd_tolerance
     return [
-        _le("second_order", m.second_order_ratio, tol, "mode-2 ratio |a|(|h0|+|h2|)"),
-        _le("mode3_second_order", m.mode3_second_order, tol, "mode-3 second-order ratio"),
+        _le("second_order", _second_order_error(m, th), tol, "second-order terms (modes 1, 3) / linear eta"),
         _le("cubic", m.cubic_ratio, tol, "cubic ratio |m| a^2 / |sigma1^2 - sigma^2|"),
         *_flag_criteria("linear", m, th, m.linear_eta, m.linear_beta1),
     ]

@@ -13,6 +13,11 @@ integration, a few milliseconds per scene), in the terms of ../shared/theory.md:
 - ``mode3_second_order`` = k3 |B3| (|E3 + 1/E3| + |1/E3 - 3/E3^3|) / 8: Tadjbakhsh-Keller's
   second-order terms of a mode-3 standing wave (theory.md 5) relative to its amplitude; large
   near T = T3, where the modal system has no mode-3 self-nonlinearity (theory.md 6);
+- ``second_order_amplitude`` = (|B1| ``second_order_ratio`` + |B3| ``mode3_second_order``) / L:
+  the size of the second-order terms of modes 1 and 3 that linear theory leaves out (same units
+  as eta); divided by the linear eta at a probe it bounded the measured WEFD error of linear
+  theory against the modal ODEs at every probe and grid point tried away from nodes of the
+  linear response (README, fidelity section);
 - ``cubic_ratio`` = |m(sigma)| a^2 / |sigma1^2 - sigma^2|: the cubic term of the secular
   equation against its linear detuning term (theory.md 4.1), infinite at T = T1;
 - ``frequency_shift`` = max(|m(sigma)|, |m(sigma1)|) a^2 / (2 sigma1^2): the backbone shift of
@@ -65,6 +70,7 @@ class SceneMeasures:
     mode3_beta: float
     second_order_ratio: float
     mode3_second_order: float
+    second_order_amplitude: float
     cubic_ratio: float
     frequency_shift: float
     m_forcing: float
@@ -156,7 +162,7 @@ def scene_measures(scene: Scene, damping: float = 0.01, secular_range=(0.8, 1.24
         amplitude=scene.sway.amplitude_ratio, period_ratio=ratio, depth_ratio=h / L, damping=damping,
         freeboard=tank.freeboard / L, linear_beta1=a1 / L, linear_eta_max=float(np.max(eta_lin)),
         linear_eta=tuple(float(v) for v in eta_lin), mode3_beta=a3 / L, second_order_ratio=second,
-        mode3_second_order=mode3, cubic_ratio=cubic, frequency_shift=shift, m_forcing=m_f / s1**2,
+        mode3_second_order=mode3, second_order_amplitude=(a1 * second + a3 * mode3) / L, cubic_ratio=cubic, frequency_shift=shift, m_forcing=m_f / s1**2,
         m_natural=m_n / s1**2, in_secular_range=bool(secular_range[0] <= ratio <= secular_range[1]),
         stable_branches=n_branch, duffing_beta1=d_beta1, duffing_eta_max=d_eta,
         duffing_eta=tuple(float(v) for v in d_eta_probe), duffing_spread=spread, beta1=beta1, eta_max=eta_max,
