@@ -9,7 +9,8 @@ reused as they are, so a theory table and the fidelity choice never disagree on 
 The common principle: a level is valid where the leading term it leaves out is estimated below
 ``wefd_tolerance`` of its answer.
 
-- linear: the second-order terms of modes 1 and 3 relative to the linear eta at every probe
+- linear: the nonlinear terms of modes 1 to 3 (second order, and mode 3 at 3 sigma) relative
+  to the linear eta at every probe
   that is not near a node of the linear response (linear eta >= ``node_fraction`` of its
   largest value over the probes; the centre probe, where linear eta is 0, is never such a
   probe) and the cubic ratio below ``wefd_tolerance``; the validity flags for linear (near T1,
@@ -201,7 +202,7 @@ def _second_order_error(m: SceneMeasures, th: FidelityThresholds) -> float:
 def _linear(m: SceneMeasures, th: FidelityThresholds) -> list[Criterion]:
     tol = th.wefd_tolerance
     return [
-        _le("second_order", _second_order_error(m, th), tol, "second-order terms (modes 1, 3) / linear eta"),
+        _le("second_order", _second_order_error(m, th), tol, "nonlinear terms (modes 1-3) / linear eta"),
         _le("cubic", m.cubic_ratio, tol, "cubic ratio |m| a^2 / |sigma1^2 - sigma^2|"),
         *_flag_criteria("linear", m, th, m.linear_eta, m.linear_beta1),
     ]

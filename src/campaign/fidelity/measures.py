@@ -13,11 +13,15 @@ integration, a few milliseconds per scene), in the terms of ../shared/theory.md:
 - ``mode3_second_order`` = k3 |B3| (|E3 + 1/E3| + |1/E3 - 3/E3^3|) / 8: Tadjbakhsh-Keller's
   second-order terms of a mode-3 standing wave (theory.md 5) relative to its amplitude; large
   near T = T3, where the modal system has no mode-3 self-nonlinearity (theory.md 6);
-- ``second_order_amplitude`` = (|B1| ``second_order_ratio`` + |B3| ``mode3_second_order``) / L:
-  the size of the second-order terms of modes 1 and 3 that linear theory leaves out (same units
-  as eta); divided by the linear eta at a probe it bounded the measured WEFD error of linear
-  theory against the modal ODEs at every probe and grid point tried away from nodes of the
-  linear response (README, fidelity section);
+- ``superharmonic3`` = |F3| / |sigma3^2 - 9 sigma^2 + 6 i xi sigma3 sigma| / L: the mode-3
+  response at 3 sigma forced by the cubic terms of the beta3 equation (theory.md 3.2) with
+  beta1 = a cos theta, beta2 = a^2 (h0 + h2 cos 2 theta):
+  F3 = sigma^2 a^3 [(d7 + d8)/4 + h2 (d6/2 + 2 d9 + d10)]; resonant at T = 3 T3;
+- ``second_order_amplitude`` = (|B1| ``second_order_ratio`` + |B3| ``mode3_second_order``) / L
+  + ``superharmonic3``: the size of the nonlinear terms of modes 1 to 3 that linear theory leaves
+  out (same units as eta); divided by the linear eta at a probe it bounded the measured WEFD
+  error of linear theory against the modal ODEs at every probe and grid point tried away from
+  nodes of the linear response (README, fidelity section);
 - ``cubic_ratio`` = |m(sigma)| a^2 / |sigma1^2 - sigma^2|: the cubic term of the secular
   equation against its linear detuning term (theory.md 4.1), infinite at T = T1;
 - ``frequency_shift`` = max(|m(sigma)|, |m(sigma1)|) a^2 / (2 sigma1^2): the backbone shift of
@@ -70,6 +74,7 @@ class SceneMeasures:
     mode3_beta: float
     second_order_ratio: float
     mode3_second_order: float
+    superharmonic3: float
     second_order_amplitude: float
     cubic_ratio: float
     frequency_shift: float
@@ -149,6 +154,10 @@ def scene_measures(scene: Scene, damping: float = 0.01, secular_range=(0.8, 1.24
     e3 = math.tanh(3 * math.pi * h / L)
     k3 = 3 * math.pi / L
     mode3 = k3 * a3 * (abs(e3 + 1 / e3) + abs(1 / e3 - 3 / e3**3)) / 8
+    d = coeffs.d
+    f3 = omega**2 * a1**3 * abs((d[6] + d[7]) / 4 + float(h2) * (d[5] / 2 + 2 * d[8] + d[9]))
+    s3 = coeffs.sigma[2]
+    super3 = f3 / abs(s3**2 - 9 * omega**2 + 6j * damping * s3 * omega) / L
     m_f = float(cubic_coefficient(omega, coeffs))
     m_n = float(cubic_coefficient(s1, coeffs))
     detune = abs(s1**2 - omega**2)
@@ -162,7 +171,8 @@ def scene_measures(scene: Scene, damping: float = 0.01, secular_range=(0.8, 1.24
         amplitude=scene.sway.amplitude_ratio, period_ratio=ratio, depth_ratio=h / L, damping=damping,
         freeboard=tank.freeboard / L, linear_beta1=a1 / L, linear_eta_max=float(np.max(eta_lin)),
         linear_eta=tuple(float(v) for v in eta_lin), mode3_beta=a3 / L, second_order_ratio=second,
-        mode3_second_order=mode3, second_order_amplitude=(a1 * second + a3 * mode3) / L, cubic_ratio=cubic, frequency_shift=shift, m_forcing=m_f / s1**2,
+        mode3_second_order=mode3, superharmonic3=super3,
+        second_order_amplitude=(a1 * second + a3 * mode3) / L + super3, cubic_ratio=cubic, frequency_shift=shift, m_forcing=m_f / s1**2,
         m_natural=m_n / s1**2, in_secular_range=bool(secular_range[0] <= ratio <= secular_range[1]),
         stable_branches=n_branch, duffing_beta1=d_beta1, duffing_eta_max=d_eta,
         duffing_eta=tuple(float(v) for v in d_eta_probe), duffing_spread=spread, beta1=beta1, eta_max=eta_max,
