@@ -13,8 +13,8 @@ T1 = T / 0.7  # free mode at f* = 0.7
 SPP = 50
 
 
-def _series(periods, free=0.0, decay=0.0):
-    t = np.arange(int(periods * SPP)) * (T / SPP)
+def _series(periods, free=0.0, decay=0.0, spp=SPP):
+    t = np.arange(int(periods * spp)) * (T / spp)
     w = 2 * np.pi / T
     forced = np.sin(w * t) + 0.2 * np.sin(2 * w * t + 0.3)
     return t, forced + free * np.exp(-decay * t) * np.sin(2 * np.pi / T1 * t), forced
@@ -24,7 +24,7 @@ RULE = StoppingRule(tolerance=0.005, window_periods=20, min_periods=40, max_peri
 
 
 def test_a_periodic_series_stops_at_the_minimum_with_its_exact_maxima():
-    t, eta, forced = _series(200)
+    t, eta, forced = _series(100, spp=400)  # parabola-refined maxima: error ~ (2 pi / spp)^2 / 12 relative
     d = first_stop(t, np.stack([eta, eta]), T, T1, RULE)
     assert d.stop and d.periods == RULE.min_periods and d.change < 1e-12
     fine = np.linspace(0, T, 200001)
