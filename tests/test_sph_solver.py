@@ -88,6 +88,8 @@ def test_restart_is_bit_for_bit(preset):
     tb, eb = b.series()
     assert np.array_equal(ta, tb) and np.array_equal(ea, eb)
     assert np.abs(ea).max() > 0  # the tank moved: the comparison is not between two rests
+    for key, val in a.diagnostics().items():
+        assert np.array_equal(val, b.diagnostics()[key], equal_nan=True), key
 
 
 def test_results_do_not_depend_on_threads():

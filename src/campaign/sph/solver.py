@@ -145,7 +145,7 @@ class Simulation:
 
     @property
     def evaluations(self) -> int:
-        """Right-hand-side evaluations so far (this object's, not counting a restored past)."""
+        """Right-hand-side evaluations since t = 0 (restored with the state)."""
         return self._system.evaluations
 
     def advance(self, t_end: float, progress: Callable[["Simulation"], None] | None = None) -> None:
@@ -205,6 +205,7 @@ class Simulation:
         state = {
             "format": STATE_FORMAT, "time": self.time, "steps": self.steps, "n_out": self._n_out,
             "last_dt": self._last_dt, "frame_work": self._work,
+            "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
             "x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "mass": self.mass.copy(),
             "series_time": t, "series_eta": eta,
             "x_built": (nl.x_built if nl.x_built is not None else np.empty(0)).copy(),
@@ -235,6 +236,8 @@ class Simulation:
         sim._diag = {k: list(np.asarray(state[f"diag_{k}"])) for k in DIAGNOSTICS}
         if np.asarray(state["x_built"]).size:
             sim._system.nlist.rebuild(np.array(state["x_built"], dtype=float), np.array(state["y_built"], dtype=float))
+        sim._system.evaluations = int(state["evaluations"])
+        sim._system.nlist.builds = int(state["neighbour_builds"])
         sim.integrator.restore(state)
         return sim
 
