@@ -88,6 +88,15 @@ def register(subparsers) -> None:
     p.add_argument("--fidelity", choices=("fixed", "auto"), default="fixed",
                    help="auto: --model is the most expensive model allowed; the cheapest valid one for the scene "
                         "runs (campaign.fidelity; the choice and its reasons go into the run file)")
+    p.add_argument("--adaptive-stop", action="store_true",
+                   help="stop once the running mean of the per-period maxima has converged and the free mode has "
+                        "decayed (campaign.analysis.stopping); --periods is the maximum duration")
+    p.add_argument("--stop-tolerance", type=_number, default=0.005,
+                   help="relative change of the trailing mean of the maxima that counts as converged (default 0.005)")
+    p.add_argument("--stop-window", type=_integer, default=20,
+                   help="periods of the trailing window of maxima (default 20)")
+    p.add_argument("--stop-min-periods", type=_number, default=40.0,
+                   help="never stop before this many periods (default 40; keep it >= the WEFD transient + window)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the resolved configuration (YAML, every default filled in) and its fingerprint; run nothing")
     p.set_defaults(func=main)
@@ -119,6 +128,17 @@ def main(args: argparse.Namespace) -> int:
         config, checkpoint_every=args.checkpoint_every, checkpoint_wall=args.checkpoint_wall, resume=args.resume,
         snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
     )
+    stopping = None
+    if args.adaptive_stop:
+        from campaign.analysis.stopping import StoppingRule
+
+        try:
+            stopping = StoppingRule(tolerance=args.stop_tolerance, window_periods=args.stop_window,
+                                    min_periods=min(args.stop_min_periods, config.periods),
+                                    max_periods=config.periods)
+        except InputError as exc:
+            raise InputError("--" + exc.field.replace("stop.", "stop-").replace("_periods", "-periods")
+                             .replace("window-periods", "window"), exc.value, exc.allowed) from None
     if args.dry_run:
         print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint(), **fidelity_attrs},
                              sort_keys=False), end="")
@@ -134,7 +154,8 @@ def main(args: argparse.Namespace) -> int:
     previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         with reporter.redirect_logging():
-            outcome = run_scene(config, args.out, controls, progress=reporter, extra_attrs=fidelity_attrs)
+            outcome = run_scene(config, args.out, controls, progress=reporter, extra_attrs=fidelity_attrs,
+                                stopping=stopping)
     except RunInterrupted as exc:
         reporter.close()
         print(f"campaign run: interrupted: {exc}", file=sys.stderr)

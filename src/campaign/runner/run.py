@@ -89,12 +89,16 @@ def config_from_run_file(path: str | Path, options: dict[str, Any] | None = None
     return build_run_config(options or {}, numerics, base=base)
 
 
-def _run_model(config: RunConfig, out: Path, controls: RunControls, progress: ProgressCallback | None) -> ModelOutput:
-    if config.model == "linear":
-        return run_linear(config)
-    if config.model == "modal":
-        return run_modal(config)
-    return run_sph(config, out, controls, progress)
+def _run_model(config: RunConfig, out: Path, controls: RunControls, progress: ProgressCallback | None,
+               stopping: Any = None) -> ModelOutput:
+    if config.model == "sph":
+        return run_sph(config, out, controls, progress, stopping)
+    result = run_linear(config) if config.model == "linear" else run_modal(config)
+    if stopping is not None:
+        from campaign.runner.adaptive import truncate_at_stop
+
+        result = truncate_at_stop(config, result, stopping)
+    return result
 
 
 def _write_snapshots(config: RunConfig, out: Path, result: ModelOutput, vtk: bool) -> Path | None:
@@ -121,11 +125,14 @@ def _write_snapshots(config: RunConfig, out: Path, result: ModelOutput, vtk: boo
 
 
 def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None = None,
-              progress: ProgressCallback | None = None, extra_attrs: dict[str, Any] | None = None) -> RunOutcome:
+              progress: ProgressCallback | None = None, extra_attrs: dict[str, Any] | None = None,
+              stopping: Any = None) -> RunOutcome:
     """Run ``config`` and write its outputs beside ``out`` (see the module docstring).
 
     ``extra_attrs`` (str/number values) are added to the run file's and status file's attributes:
     provenance that does not change the series, such as the automatic fidelity choice.
+    ``stopping`` (a campaign.analysis.stopping.StoppingRule, see campaign.runner.adaptive) ends
+    the run once its WEFD answer has converged; its ``max_periods`` becomes the run's duration.
 
     A model failure (SPH divergence, modal blow-up) is not an exception: the run file and the
     status file record it, and the outcome's ``status`` says why; the caller decides the exit code.
@@ -134,7 +141,11 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
     out = ensure_writable_folder(Path(out), "--out")
     apply_threads(controls.threads)
     start = _time.monotonic()
-    result = _run_model(config, out, controls, progress)
+    if stopping is not None:
+        from campaign.runner.adaptive import rule_for
+
+        stopping = rule_for(config, stopping)
+    result = _run_model(config, out, controls, progress, stopping)
     wall = float(result.attrs.pop("wall_time", _time.monotonic() - start))
     attrs = {
         "duration_periods": config.periods,

@@ -170,10 +170,13 @@ def coarse_diagnostics(diagnostics: dict[str, np.ndarray], samples_per_period: i
     return {k: v[::stride] for k, v in diagnostics.items()}
 
 
-def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: ProgressCallback | None = None) -> ModelOutput:
+def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: ProgressCallback | None = None,
+            stopping: Any = None) -> ModelOutput:
     """Run the SPH solver to ``config.duration``, resuming from ``RUN.nc.ckpt`` when allowed.
 
     A SolverDivergence ends the run with ``status`` set to its reason and the series up to then.
+    ``stopping`` (a campaign.analysis.stopping.StoppingRule) ends it earlier once its answer has
+    converged (campaign.runner.adaptive).
     """
     from campaign.sph.solver import Simulation
 
@@ -197,14 +200,20 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
             log.warning("snapshot at t = %.6g s skipped: the run resumed from t = %.6g s", requested, sim.time)
             continue
         pending.append((sample, requested))
-    status, failure = "ok", None
+    status, failure, stop = "ok", None, {}
     try:
         driver(sim)
-        for sample, requested in pending:
-            # the solver lands on every probe sample time anyway: stopping there changes nothing
-            sim.advance(sample, progress=driver)
-            driver.snapshot(sim, requested)
-        sim.advance(config.duration, progress=driver)
+        if stopping is not None:
+            from campaign.runner.adaptive import advance_adaptive, stop_attrs
+
+            decision = advance_adaptive(sim, config, stopping, driver, pending, driver.snapshot)
+            stop = stop_attrs(decision, stopping)
+        else:
+            for sample, requested in pending:
+                # the solver lands on every probe sample time anyway: stopping there changes nothing
+                sim.advance(sample, progress=driver)
+                driver.snapshot(sim, requested)
+            sim.advance(config.duration, progress=driver)
     except SolverDivergence as exc:
         status = exc.reason
         failure = {"failure_time": exc.time, "failure_step": exc.step, "failure_particle": exc.particle,
@@ -220,6 +229,7 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         "ghost_particle_count": int(sim.n_ghosts),
         **_c0_check(float(sim.model.sound_speed), diagnostics),
         **(failure or {}),
+        **stop,
     }
     return ModelOutput(
         time=np.asarray(time), eta=np.asarray(eta), status=status, steps=int(sim.steps),
