@@ -155,4 +155,15 @@ def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):
     finally:
         live.kill()
         live.wait()
+    # an orphaned `campaign run` job still writing into the campaign counts; other runs started there do not
+    sleeper = [sys.executable, "-c", "import time; time.sleep(60)", "campaign", "run", "--model", "modal", "--out"]
+    orphan = subprocess.Popen(sleeper + ["results/test/runs/modal/x.nc"], cwd=tmp_path)
+    other = subprocess.Popen(sleeper + [str(tmp_path.parent / "elsewhere.nc")], cwd=tmp_path)
+    try:
+        time.sleep(0.2)
+        assert [pid for pid, _ in campaign_processes(tmp_path)] == [orphan.pid]
+    finally:
+        for proc in (orphan, other):
+            proc.kill()
+            proc.wait()
     assert issubclass(SweepBusy, CampaignError)

@@ -7,10 +7,9 @@ therefore
 
 1. takes an exclusive ``flock`` on ``.snakemake/campaign-sweep.lock`` in the working directory
    (released by the kernel when its holder dies, however it dies), so two sweeps never overlap;
-2. looks for live processes of a campaign in that directory (Snakemake itself, or ``campaign
-   run`` jobs orphaned by a killed Snakemake: any process whose working directory is the
-   campaign's and whose command line runs snakemake or ``campaign run``) and refuses to go on
-   while there are any, naming them;
+2. looks for live processes of that campaign (a Snakemake working in the directory, or a
+   ``campaign run`` job, perhaps orphaned by a killed Snakemake, writing a run file under the
+   directory's ``runs`` folders) and refuses to go on while there are any, naming them;
 3. only then removes a stale Snakemake lock (``snakemake --unlock``), and runs
    ``snakemake --rerun-incomplete --keep-going`` (rerun triggers: ``RERUN_TRIGGERS``): completed
    runs are kept, interrupted ones rerun and continue from their checkpoints (``campaign run``
@@ -74,20 +73,26 @@ def _ancestors() -> set[int]:
     return pids
 
 
-def _is_campaign_command(argv: list[str]) -> bool:
+def _is_snakemake(argv: list[str]) -> bool:
+    return any("snakemake" in os.path.basename(a) for a in argv)
+
+
+def _run_output(argv: list[str]) -> str | None:
+    """The --out of a ``campaign run`` command line (``campaign run`` or ``-m campaign run``), else None."""
     names = [os.path.basename(a) for a in argv]
-    if any("snakemake" in n for n in names):
-        return True
-    for i, name in enumerate(names[:-1]):
-        if name == "campaign" and names[i + 1] == "run":
-            return True
-        if name == "-m" and names[i + 1] == "campaign" and i + 2 < len(names) and names[i + 2] == "run":
-            return True
-    return False
+    for i in range(len(names) - 1):
+        if names[i] == "campaign" and names[i + 1] == "run" and "--out" in argv[i + 2:-1]:
+            return argv[argv.index("--out", i + 2) + 1]
+    return None
 
 
 def campaign_processes(directory: Path) -> list[tuple[int, str]]:
-    """Live processes (pid, command line) of a campaign running in ``directory`` (not our own)."""
+    """Live processes (pid, command line) of a campaign in ``directory`` (never our own ancestors).
+
+    A process counts when it is Snakemake working in ``directory``, or a ``campaign run`` job
+    (orphaned by a killed Snakemake) writing a run file under ``directory`` in a ``runs`` folder
+    of the workflow's layout; other ``campaign run`` commands started there do not.
+    """
     directory = Path(directory).resolve()
     mine = _ancestors()
     found = []
@@ -96,11 +101,17 @@ def campaign_processes(directory: Path) -> list[tuple[int, str]]:
             continue
         try:
             cwd = Path(os.readlink(entry / "cwd"))
-            argv = (entry / "cmdline").read_bytes().split(b"\0")
+            words = [a.decode(errors="replace") for a in (entry / "cmdline").read_bytes().split(b"\0") if a]
         except OSError:
             continue
-        words = [a.decode(errors="replace") for a in argv if a]
-        if cwd == directory and words and _is_campaign_command(words):
+        if not words:
+            continue
+        out = _run_output(words)
+        if out is not None:
+            target = (cwd / out).resolve()
+            if target.is_relative_to(directory) and "runs" in target.relative_to(directory).parts:
+                found.append((int(entry.name), " ".join(words)))
+        elif cwd == directory and _is_snakemake(words):
             found.append((int(entry.name), " ".join(words)))
     return found
 

@@ -9,8 +9,10 @@ of one probe, with bars of one standard deviation), marker and colour by regime 
 - the modal time integration (line, std band, and the spread of its two forms when the table
   carries ``eta_max_band_low/high``),
 
-with vertical lines at T3, 2 T3, 2 T2 and T1 (theory.md section 1). Failed runs (a status other
-than ok, or no finite maxima) are drawn as red crosses on the T/T1 axis.
+with vertical lines at T3, 2 T3, 2 T2 and T1 (theory.md section 1). Theory points whose
+``validity`` flags say the theory does not apply there (``INVALID_FLAGS``: roof impact, outside
+the secular theory) are left out. Failed runs (a status other than ok, or no finite maxima) are
+drawn as red crosses on the T/T1 axis.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import xarray as xr  # noqa: E402
 
 from campaign.scene import STANDARD_GRAVITY, natural_angular_frequency  # noqa: E402
 
-__all__ = ["REGIME_STYLES", "resonance_lines", "plot_wefd", "jump_segments"]
+__all__ = ["INVALID_FLAGS", "REGIME_STYLES", "resonance_lines", "plot_wefd", "jump_segments"]
 
 REGIME_STYLES: dict[str, tuple[str, str]] = {
     "periodic-monochromatic": ("o", "tab:blue"),
@@ -84,6 +86,23 @@ def jump_segments(ratio: np.ndarray, branches: np.ndarray, stable: np.ndarray | 
     return out
 
 
+INVALID_FLAGS = ("roof_impact", "outside_theory")
+"""Validity flags (campaign.theory.validity) under which a theory point is not drawn."""
+
+
+def _valid_theory(point: xr.Dataset, values: np.ndarray) -> np.ndarray:
+    """``values`` with NaN where the table's ``validity`` flags the theory as not applicable."""
+    if "validity" not in point:
+        return values
+    flags = np.asarray(point["validity"].values).astype(str)
+    if "branch" in point["validity"].dims and point["validity"].dims[0] != "branch":
+        flags = np.asarray(point["validity"].transpose("branch", ...).values).astype(str)
+    bad = np.zeros(flags.shape, bool)
+    for flag in INVALID_FLAGS:
+        bad |= np.char.find(flags, flag) >= 0
+    return np.where(bad, np.nan, values)
+
+
 def _failed(point: xr.Dataset) -> np.ndarray:
     """True where a point's run failed: a status variable other than ok, or no finite mean."""
     mean = np.asarray(point["eta_max_mean"].values, float)
@@ -116,7 +135,7 @@ def _draw_points(ax, point: xr.Dataset, label: str) -> float:
 def _draw_duffing(ax, point: xr.Dataset) -> float:
     """Stable branch points dashed, unstable ones dotted, jumps between stable branches."""
     ratio = np.asarray(point["period_ratio"].values, float)
-    values = np.asarray(point["eta_max_mean"].transpose("branch", "period_ratio").values, float)
+    values = _valid_theory(point, np.asarray(point["eta_max_mean"].transpose("branch", "period_ratio").values, float))
     if "stable" in point:
         stable = np.asarray(point["stable"].transpose("branch", "period_ratio").values, bool)
     else:
@@ -155,12 +174,13 @@ def plot_wefd(
     modal = theory.get("modal")
     if modal is not None and (point := _select(modal, amplitude, probe)) is not None:
         ratio = np.asarray(point["period_ratio"].values, float)
-        mean = np.asarray(point["eta_max_mean"].values, float)
+        mean = _valid_theory(point, np.asarray(point["eta_max_mean"].values, float))
         std = np.nan_to_num(np.asarray(point["eta_max_std"].values, float))
         ax.plot(ratio, mean, "-", color="tab:olive", lw=1.2, label="modal (time integration)")
         ax.fill_between(ratio, mean - std, mean + std, color="tab:olive", alpha=0.25, lw=0)
         if "eta_max_band_low" in point and "eta_max_band_high" in point:
-            ax.fill_between(ratio, point["eta_max_band_low"].values, point["eta_max_band_high"].values,
+            ax.fill_between(ratio, _valid_theory(point, point["eta_max_band_low"].values),
+                            _valid_theory(point, point["eta_max_band_high"].values),
                             color="tab:olive", alpha=0.12, lw=0, label="modal: spread of the two forms")
         if np.isfinite(mean).any():
             top = max(top, float(np.nanmax(mean)))
