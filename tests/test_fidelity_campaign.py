@@ -37,6 +37,7 @@ def test_grid_points_get_their_level_and_run_lands_on_the_expected_path(tmp_path
         assert main(["run", *s.arguments(), "--out", str(out), "--quiet"]) == 0
         ds = xr.open_dataset(out)
         assert ds.attrs["model"] == s.model == ds.attrs["fidelity_level"]
+        assert float(ds.attrs["setting_damping"]) == 0.01  # the theory runs are damped like the estimates
         assert ds.attrs["fingerprint"].startswith(s.fingerprint[:10])
         assert ds.attrs["fidelity_ceiling"] == "modal" and ds.attrs["fidelity_reason"].startswith(s.model)
         criteria = json.loads(ds.attrs["fidelity_criteria"])
@@ -59,10 +60,15 @@ def test_fixed_regions_are_unchanged_and_carry_no_level(tmp_path):
 
 
 def test_auto_options_drop_the_resolution_below_sph():
-    options, attrs = auto_run_options({"model": "sph", "amplitude": 0.001, "period_ratio": 1.5, "resolution": 20})
+    options, numerics, attrs = auto_run_options({"model": "sph", "amplitude": 0.001, "period_ratio": 1.5,
+                                                 "resolution": 20})
     assert options["model"] == "linear" and options["resolution"] is None
+    assert numerics["linear"]["damping"] == numerics["modal"]["damping"] == 0.01
+    _, numerics, _ = auto_run_options({"model": "modal", "amplitude": 0.001, "period_ratio": 1.5},
+                                      {"modal": {"damping": 0.03}})
+    assert numerics["linear"]["damping"] == 0.03
     assert attrs["fidelity_level"] == "linear" and attrs["fidelity_ceiling"] == "sph"
-    options, attrs = auto_run_options({"model": "sph", "amplitude": 0.03, "period_ratio": 0.867, "resolution": 20})
+    options, _, attrs = auto_run_options({"model": "sph", "amplitude": 0.03, "period_ratio": 0.867, "resolution": 20})
     assert options["model"] == "sph" and options["resolution"] == 20
     assert "modal rejected" in attrs["fidelity_reason"]
 

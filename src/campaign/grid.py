@@ -173,14 +173,16 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
     fidelity = region.get("fidelity", "fixed")
     if fidelity not in ("fixed", "auto"):
         raise InputError(f"{key}.fidelity", fidelity, "must be fixed or auto")
+    if fidelity == "auto":
+        from campaign.fidelity.campaign import auto_numerics, auto_run_options
+
+        numerics = auto_numerics(numerics)
     for amplitude in parse_axis(region["amplitude"], f"{key}.amplitude"):
         for ratio in parse_axis(region["period_ratio"], f"{key}.period_ratio"):
             values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **options}
             try:
                 if fidelity == "auto":
-                    from campaign.fidelity.campaign import auto_run_options
-
-                    values, _ = auto_run_options(values, numerics)
+                    values, _, _ = auto_run_options(values, numerics)
                 run = build_run_config(values, numerics)
             except InputError as exc:
                 raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None

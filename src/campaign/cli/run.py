@@ -117,7 +117,7 @@ def main(args: argparse.Namespace) -> int:
             raise InputError("--fidelity", "auto", "chooses the model of a new scene; --from reruns the recorded model")
         from campaign.fidelity.campaign import auto_run_options
 
-        options, fidelity_attrs = auto_run_options(options, numerics)
+        options, numerics, fidelity_attrs = auto_run_options(options, numerics)
     if args.from_run is not None:
         config = config_from_run_file(args.from_run, options, numerics)
     else:

@@ -6,15 +6,21 @@ which becomes the ceiling: ``model: sph, resolution: 20, fidelity: auto`` runs e
 the cheapest of linear, modal and SPH(20) that is valid there. The Duffing steady state is a
 table, not a series; where it is valid the campaign's duffing theory table shows it.
 
+- ``auto_numerics(numerics)``: the --numerics document of an auto run: the theory models
+  (linear, modal) get one damping ratio, the modal section's if it sets one, else
+  ``FidelityThresholds.damping`` (0.01), unless their own section sets it; the choice's
+  estimates use that damping too, so a point judged by the damped steady response is also run
+  damped (the linear model's own default is undamped, whose free modes never decay).
 - ``auto_run_options(options, numerics)``: the ``campaign run`` options with the model (and the
-  resolution, dropped below SPH) chosen for the scene they describe, and the run-file attributes
-  that record the choice (``FidelityChoice.to_attrs``: level, reason, alternatives, criteria,
-  thresholds). ``campaign run --fidelity auto`` and ``campaign.grid`` both call it, so the run
-  id the workflow expects and the run that ``campaign run`` makes always agree.
+  resolution, dropped below SPH) chosen for the scene they describe, the filled numerics, and
+  the run-file attributes that record the choice (``FidelityChoice.to_attrs``: level, reason,
+  alternatives, criteria, thresholds). ``campaign run --fidelity auto`` and ``campaign.grid``
+  both call it, so the run id the workflow expects and the run ``campaign run`` makes agree.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, Mapping
 
 from campaign.config import build_run_config
@@ -24,7 +30,7 @@ from campaign.fidelity.criteria import DEFAULT_THRESHOLDS, FidelityThresholds
 from campaign.fidelity.levels import RUN_LEVELS, levels_up_to
 from campaign.scene import Scene
 
-__all__ = ["FIDELITY_MODES", "grid_choice", "auto_run_options"]
+__all__ = ["FIDELITY_MODES", "grid_choice", "auto_numerics", "auto_run_options"]
 
 FIDELITY_MODES = ("fixed", "auto")
 """``fixed``: every point runs the given model; ``auto``: the model is the ceiling of the choice."""
@@ -38,13 +44,28 @@ def grid_choice(scene: Scene, ceiling: str, resolution: int | None = None,
     return choose(scene, thresholds, levels=levels_up_to(ceiling, RUN_LEVELS), resolution=resolution)
 
 
+def auto_numerics(numerics: Mapping[str, Mapping[str, Any]] | None,
+                  thresholds: FidelityThresholds = DEFAULT_THRESHOLDS) -> dict[str, dict[str, Any]]:
+    """``numerics`` with the damping of the theory models filled in (module docstring)."""
+    out = {k: dict(v) for k, v in (numerics or {}).items()}
+    damping = out.get("modal", {}).get("damping", thresholds.damping)
+    for model in ("linear", "modal"):
+        out.setdefault(model, {}).setdefault("damping", damping)
+    return out
+
+
 def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[str, Any]] | None = None,
-                     thresholds: FidelityThresholds = DEFAULT_THRESHOLDS) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``campaign run`` options with the automatically chosen model, and the attributes recording it.
+                     thresholds: FidelityThresholds = DEFAULT_THRESHOLDS
+                     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]], dict[str, Any]]:
+    """The chosen ``campaign run`` options, the filled numerics and the attributes recording the choice.
 
     ``options["model"]`` (default sph) is the ceiling; its resolution (SPH) is the sph level's N.
     """
     ceiling = options.get("model") or RUN_LEVELS[-1]
+    numerics = auto_numerics(numerics, thresholds)
+    damping = float(numerics["modal"]["damping"])
+    if damping > 0 and damping != thresholds.damping:
+        thresholds = replace(thresholds, damping=damping)
     base = build_run_config({**options, "model": ceiling}, numerics)
     resolution = base.settings.resolution if ceiling == "sph" else None
     choice = grid_choice(base.scene, ceiling, resolution, thresholds)
@@ -52,4 +73,4 @@ def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[
     chosen["model"] = choice.run_model
     if choice.run_model != "sph":
         chosen["resolution"] = None
-    return chosen, {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
+    return chosen, numerics, {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
