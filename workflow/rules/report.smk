@@ -48,10 +48,14 @@ def _case_transient(wildcards):
     return float(region.get("transient_periods", config["transient_periods"]))
 
 
+STATUS_FILES = {name: [f"{RESULTS}/{s.path[:-3]}.status.json" for s in SPECS if s.region == name] for name in REGIONS}
+
+
 rule wefd_figure:
     input:
         tables=WEFD_TABLES,
         theory=THEORY_TABLES,
+        status=[path for paths in STATUS_FILES.values() for path in paths],
     output:
         report(
             f"{RESULTS}/figures/wefd-A{{amplitude}}.png",
@@ -67,6 +71,7 @@ rule wefd_figure:
         amplitude=lambda w: float(w.amplitude),
         probe=config["figures"]["probe"],
         scene=_scene_params(),
+        status=STATUS_FILES,
         dpi=120,
     script:
         "../scripts/wefd_figure.py"
@@ -83,6 +88,7 @@ use rule wefd_figure as readme_figure with:
         amplitude=lambda w: float(w.amplitude),
         probe=config["figures"]["probe"],
         scene=_scene_params(),
+        status=STATUS_FILES,
         dpi=60,
 
 
@@ -136,7 +142,7 @@ rule snapshot_figure:
 
 rule summary:
     input:
-        status=[f"{RESULTS}/{s.path[:-3]}.status.json" for s in SPECS],
+        status=[path for paths in STATUS_FILES.values() for path in paths],
         tables=WEFD_TABLES,
         theory=THEORY_TABLES,
     output:

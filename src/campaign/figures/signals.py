@@ -32,12 +32,14 @@ __all__ = ["run_title", "plot_signals", "plot_phase"]
 
 
 def run_title(ds: xr.Dataset) -> str:
-    """One line saying what was run: model, A/L, T/T1, resolution (SPH), duration, status."""
+    """One line saying what was run: model, A/L, T/T1, resolution (SPH), duration, wall time, status."""
     a = ds.attrs
     parts = [f"{a.get('model', '?')}", f"A/L = {float(a['amplitude']):g}", f"T/T1 = {float(a['period_ratio']):.4g}"]
     if "setting_resolution" in a:
         parts.append(f"N = {a['setting_resolution']}")
     parts.append(f"{float(ds['time'].values[-1]) / float(a['period']):.0f} periods")
+    if "wall_time" in a:
+        parts.append(f"{float(a['wall_time']):.1f} s wall")
     if a.get("status", "ok") != "ok":
         parts.append(f"status: {a['status']}")
     return ", ".join(parts)
@@ -59,7 +61,7 @@ def plot_signals(ds: xr.Dataset, probe: str = "eta5", transient_periods: float =
     ax.set_xlabel("t / T")
     ax.set_ylabel(probe)
     ax.legend(fontsize=7, loc="upper right")
-    ax.set_title(run_title(ds))
+    ax.set_title(run_title(ds), fontsize=9)
     last = time >= time[-1] - zoom_periods * period
     axes[1].plot(time[last] / period, eta[last], lw=0.9, color="tab:blue")
     axes[1].set_xlabel("t / T (last periods)")

@@ -162,12 +162,14 @@ def plot_wefd(
     gravity: float = STANDARD_GRAVITY,
     title: str | None = None,
     lines: Sequence[str] = ("T3", "2 T3", "2 T2", "T1"),
+    note: str | None = None,
 ):
     """Draw the WEFD of ``probe`` at A/L = ``amplitude``; return the matplotlib Figure.
 
     ``tables`` maps a label (region name) to a campaign WEFD table, ``theory`` maps ``linear``,
     ``duffing`` and ``modal`` to theory tables (same schema; Duffing with a ``branch`` dim).
-    Tables without this amplitude or probe are skipped.
+    Tables without this amplitude or probe are skipped; ``note`` (what the runs cost, say) is
+    printed under the axes.
     """
     fig, ax = plt.subplots(figsize=(8.0, 4.8), layout="constrained")
     top = 0.0
@@ -205,6 +207,8 @@ def plot_wefd(
     ax.set_xlabel("T / T1")
     ax.set_ylabel(f"{probe}: mean of the per-period maxima (eta = (h_probe - h) / L)")
     ax.set_title(title or f"WEFD at A/L = {amplitude:g}, probe {probe}")
+    if note:
+        fig.text(0.01, 0.002, note, fontsize=7, color="0.3", va="bottom")
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[1]:
         ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.8)
