@@ -208,7 +208,7 @@ def plot_wefd(
     ax.set_ylabel(f"{probe}: mean of the per-period maxima (eta = (h_probe - h) / L)")
     ax.set_title(title or f"WEFD at A/L = {amplitude:g}, probe {probe}")
     if note:
-        fig.text(0.01, 0.002, note, fontsize=7, color="0.3", va="bottom")
+        fig.supxlabel(note, fontsize=7, color="0.3")
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[1]:
         ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.8)
