@@ -52,7 +52,8 @@ def test_wefd_table_of_the_test_campaign(finished):
     window = CONFIG["periods"] - CONFIG["transient_periods"]
     assert (table["n_maxima"].values == window).all()
     # the dask reduction equals a plain per-file reduction of the run files
-    runs = sorted((finished / "results/test/runs/modal").glob("*-*-*[0-9a-f].nc"))
+    runs = [p for p in sorted((finished / "results/test/runs/modal").glob("*-*-*[0-9a-f].nc"))
+            if read_run(p).attrs["status"] == "ok"]
     assert len(runs) == 4
     for path in runs:
         ds = read_run(path)
@@ -77,6 +78,15 @@ def test_wefd_table_of_the_test_campaign(finished):
     assert all(excess[0.03, r] > excess[0.01, r] + 0.03 for r in (0.8, 1.3))
 
 
+def test_a_failed_run_is_marked_and_listed_without_stopping_the_campaign(finished):
+    table = read_wefd(finished / "results/test/wefd/blowup.nc")
+    status = str(table["status"].values.item())
+    assert status.startswith("invalid: |beta_1| > 0.01 L at t = ")
+    assert np.isnan(table["eta_max_mean"].values).all() and (table["n_maxima"].values == 0).all()
+    summary = (finished / "results/test/summary.html").read_text()
+    assert "5 runs, 1 failed" in summary and "invalid: |beta_1| &gt; 0.01 L at t = " in summary
+
+
 def test_report_and_figures_exist(finished):
     report = finished / "report.html"
     assert report.is_file() and report.stat().st_size > 50_000
@@ -86,7 +96,7 @@ def test_report_and_figures_exist(finished):
     assert len(list(figures.glob("signals-A0.03-T1.3-*.png"))) == 1
     assert len(list(figures.glob("phase-A0.03-T1.3-*.png"))) == 1
     summary = (finished / "results/test/summary.html").read_text()
-    assert "4 runs, 0 failed" in summary and "<td>run</td>" in summary
+    assert "<td>run</td><td>5</td>" in summary  # the run rule's five jobs in the wall-time table
 
 
 def test_rerun_recomputes_nothing_and_extension_runs_only_new_points(finished, tmp_path):
@@ -126,13 +136,13 @@ def test_kill_and_resume_gives_the_same_table(finished, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)  # snakemake, the wrapper and every job, at once
     proc.wait()
     done_before = _completed_runs(tmp_path)
-    assert 1 <= len(done_before) < 4, "the kill should land mid-campaign"
+    assert 1 <= len(done_before) < 5, "the kill should land mid-campaign"
     assert any((tmp_path / ".snakemake/locks").iterdir())  # Snakemake's lock, left stale
     assert not campaign_processes(tmp_path)
     resumed = subprocess.run(_sweep_command(tmp_path), capture_output=True, text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr[-4000:]
     after = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.status.json")}
-    assert len(after) == 4 and all(after[name] == mtime for name, mtime in done_before.items())
+    assert len(after) == 5 and all(after[name] == mtime for name, mtime in done_before.items())
     a, b = read_wefd(tmp_path / TABLE), read_wefd(finished / TABLE)
     for name in ("eta_max_mean", "eta_max_std", "n_maxima", "regime", "status"):
         np.testing.assert_array_equal(a[name].values, b[name].values)
