@@ -16,8 +16,8 @@ regions:
     amplitude: [0.03]
     period_ratio: [0.9, 1.28]
     resolution: 20                 # N = h/dr: coarse, minutes per run
-    periods: 30
-    transient_periods: 20
+    periods: 24                    # ~30-40 simulated s: ~10 wall s per simulated s on one core
+    transient_periods: 14          # WEFD over the last 10 periods
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.5:1.6:0.005"
