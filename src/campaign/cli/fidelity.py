@@ -17,6 +17,7 @@ from campaign.errors import InputError
 from campaign.fidelity import AUTO, DEFAULT_THRESHOLDS, LEVEL_NAMES, choose, levels_up_to
 from campaign.fidelity.physics import recommend_sph
 from campaign.scene import STANDARD_GRAVITY, Scene, Tank
+from campaign.sph.settings import SPHSettings
 
 __all__ = ["register"]
 
@@ -62,7 +63,10 @@ def main(args: argparse.Namespace) -> int:
     if args.override != AUTO and args.override not in levels:
         raise InputError("--override", args.override, f"must be one of the levels up to --max-level: {', '.join(levels)}")
     choice = choose(scene, thresholds, levels=levels, override=args.override, resolution=args.resolution)
-    advice = recommend_sph(scene, choice.measures, thresholds=thresholds) if choice.level == "sph" else None
+    advice = None
+    if choice.level == "sph":
+        base = SPHSettings.preset("reference", resolution=args.resolution)
+        advice = recommend_sph(scene, choice.measures, base=base, thresholds=thresholds)
     if args.json:
         record = choice.to_dict()
         if advice is not None:

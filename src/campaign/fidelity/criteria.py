@@ -211,7 +211,7 @@ def _linear(m: SceneMeasures, th: FidelityThresholds) -> list[Criterion]:
 def _duffing(m: SceneMeasures, th: FidelityThresholds) -> list[Criterion]:
     if not m.in_secular_range:
         return _flag_criteria("duffing", m, th, m.linear_eta, m.linear_beta1)
-    spread = m.duffing_spread if math.isfinite(m.duffing_spread) else None
+    spread = None if math.isnan(m.duffing_spread) else m.duffing_spread
     out = _flag_criteria("duffing", m, th, m.duffing_eta, m.duffing_beta1, spread)
     out.append(Criterion("single_branch", float(m.stable_branches), 1.0, m.stable_branches == 1,
                          f"{m.stable_branches} stable secular branch(es); exactly 1 needed "

@@ -129,7 +129,10 @@ def _secular(coeffs, scene: Scene, damping: float, secular_range) -> tuple[int, 
         found.append((int(keep.sum()), float(bmax[top]) / coeffs.length, emax[top]))
     n, beta1, eta = found[0]
     other = found[1][2]
-    spread = relative_spread(*np.sort(np.stack([eta, other]), axis=0)) if np.all(np.isfinite(other)) else math.nan
+    if n and not found[1][0]:
+        spread = math.inf  # the other m evaluation has no stable branch: the two readings disagree entirely
+    else:
+        spread = relative_spread(*np.sort(np.stack([eta, other]), axis=0)) if np.all(np.isfinite(other)) else math.nan
     return n, beta1, float(np.nanmax(eta)) if n else math.nan, eta, spread
 
 
