@@ -1,7 +1,10 @@
 """One right-hand-side evaluation of delta-LES-SPH: two fused neighbour sweeps (sph-method.md 13).
 
 Sweep 1 (per fluid particle, over its candidates within R): renormalisation matrix M, kernel
-gradient sum, raw density and (no-slip) velocity gradients and the shifting sum; then, still per
+gradient sum, raw density gradient, the velocity gradients (with no-slip ghosts for the
+Smagorinsky |D|, with free-slip ghosts for the |D| of the dynamic density diffusion: like the
+continuity equation it must not feel the unresolved wall shear, which at N = 20 made nu_delta ten
+times larger next to the walls and collapsed the time step) and the shifting sum; then, still per
 particle, L = M^-1, lambda, the normal, the scan test where lambda is ambiguous, |D|, nu_T
 (Smagorinsky + van Driest), nu_delta and the shifting velocity with its free-surface rule.
 Ghosts then take their parents' mirrored values. Sweep 2 sums the rates: continuity (+QL terms,
@@ -90,7 +93,6 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     les = sw[S_LES] != 0
     shifting = sw[S_SHIFT] != 0
     ql = sw[S_QL] != 0
-    need_grad_u = les or diff == 3
     X = np.empty(nt)
     Y = np.empty(nt)
     U = np.empty(nt)
@@ -124,6 +126,10 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
         gxy = 0.0
         gyx = 0.0
         gyy = 0.0
+        fxx = 0.0
+        fxy = 0.0
+        fyx = 0.0
+        fyy = 0.0
         shx = 0.0
         shy = 0.0
         for q in range(start[i], start[i + 1]):
@@ -146,13 +152,20 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             drho = RHO[j] - RHO[i]
             rgx += drho * gx
             rgy += drho * gy
-            if need_grad_u:
+            if les:
                 du = UN[j] - U[i]
                 dv = VN[j] - V[i]
                 gxx += du * gx
                 gxy += du * gy
                 gyx += dv * gx
                 gyy += dv * gy
+            if diff == 3:
+                du = U[j] - U[i]
+                dv = V[j] - V[i]
+                fxx += du * gx
+                fxy += du * gy
+                fyx += dv * gx
+                fyy += dv * gy
             if shifting:
                 wt = shift_weight(w, prm[P_WDR], prm[P_RT], sw[S_NT])
                 shx += wt * gx
@@ -168,17 +181,18 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             ny /= nn
         GRX[i] = lxx * rgx + lxy * rgy
         GRY[i] = lyx * rgx + lyy * rgy
-        if need_grad_u:
+        if les:
             dnorm = strain_rate_norm(gxx * lxx + gxy * lxy, gxx * lyx + gxy * lyy,
                                      gyx * lxx + gyy * lxy, gyx * lyx + gyy * lyy)
-            if les:
-                damp = 1.0
-                if sw[S_VD] != 0:
-                    yw, ut = _wall_distance(xi, yi, U[i], V[i], length, height)
-                    damp = van_driest(yw, ut, nu, prm[P_VDA])
-                NUT[i] = eddy_viscosity(prm[P_CS], filt, damp, dnorm)
-            if diff == 3:
-                NUD[i] = eddy_viscosity(prm[P_CDELTA], filt, 1.0, dnorm)
+            damp = 1.0
+            if sw[S_VD] != 0:
+                yw, ut = _wall_distance(xi, yi, U[i], V[i], length, height)
+                damp = van_driest(yw, ut, nu, prm[P_VDA])
+            NUT[i] = eddy_viscosity(prm[P_CS], filt, damp, dnorm)
+        if diff == 3:
+            dnorm = strain_rate_norm(fxx * lxx + fxy * lxy, fxx * lyx + fxy * lyy,
+                                     fyx * lxx + fyy * lxy, fyx * lyx + fyy * lyy)
+            NUD[i] = eddy_viscosity(prm[P_CDELTA], filt, 1.0, dnorm)
         fs = 0
         if lmin <= LAMBDA_SURFACE:
             fs = 1
