@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 
-def measure(settings_name: str, resolution: int, threads: int, steps: int, warmup: int) -> dict:
+def measure(settings_name: str, resolution: int, threads: int, steps: int, warmup: int, spinup: float = 0.0) -> dict:
     import numba
 
     from campaign.scene import Scene
@@ -38,6 +38,8 @@ def measure(settings_name: str, resolution: int, threads: int, steps: int, warmu
     sim = Simulation(scene, settings, output_interval=scene.sway.period / 100.0)
     for _ in range(warmup):
         sim.step()
+    if spinup > 0:
+        sim.advance(spinup)
     t0, steps0, evals0 = sim.time, sim.steps, sim.evaluations
     start = time.perf_counter()
     cpu0 = time.process_time()
@@ -81,6 +83,9 @@ def measure(settings_name: str, resolution: int, threads: int, steps: int, warmu
         "wall_s_per_sim_s": wall / (sim.time - t0),
         "bytes_per_particle": held / n,
         "cpu_s_per_wall_s": cpu / wall,
+        "particle_steps_per_cpu_s": n * steps / cpu,
+        "spinup_s": spinup,
+        "dt_limited_by": sim._system.bound.limiting,
         "evaluations_per_step_nominal": INTEGRATORS[settings.integrator].evaluations_per_step,
     }
 
@@ -89,12 +94,13 @@ def _worker(args, queue):
     queue.put(measure(*args))
 
 
-def side_by_side(settings_name: str, resolution: int, steps: int, warmup: int) -> dict:
+def side_by_side(settings_name: str, resolution: int, steps: int, warmup: int, spinup: float) -> dict:
     """Two one-thread runs at once: combined particle-steps/s over one run alone."""
     ctx = mp.get_context("spawn")
-    alone = measure(settings_name, resolution, 1, steps, warmup)
+    alone = measure(settings_name, resolution, 1, steps, warmup, spinup)
     queue = ctx.Queue()
-    procs = [ctx.Process(target=_worker, args=((settings_name, resolution, 1, steps, warmup), queue)) for _ in range(2)]
+    procs = [ctx.Process(target=_worker, args=((settings_name, resolution, 1, steps, warmup, spinup), queue))
+             for _ in range(2)]
     for p in procs:
         p.start()
     results = [queue.get() for _ in procs]
@@ -116,6 +122,8 @@ def main(argv=None) -> int:
     parser.add_argument("--threads", type=int, action="append", help="numba threads (repeatable; default 1 2)")
     parser.add_argument("--steps", type=int, default=100, help="timed steps per configuration (default 100)")
     parser.add_argument("--warmup", type=int, default=3, help="untimed steps first (compile, first build)")
+    parser.add_argument("--spinup", type=float, default=0.0,
+                        help="simulated seconds before timing (the time step of a sloshing tank, not of one at rest)")
     parser.add_argument("--side-by-side", action="store_true", help="also two one-thread runs at once")
     parser.add_argument("--json", action="store_true", help="one JSON object per line")
     args = parser.parse_args(argv)
@@ -123,9 +131,9 @@ def main(argv=None) -> int:
         parser.error("--steps and --warmup must be >= 1")
     for name in args.settings or ["reference", "fast"]:
         for n in args.resolution or [20, 40, 80]:
-            rows = [measure(name, n, t, args.steps, args.warmup) for t in (args.threads or [1, 2])]
+            rows = [measure(name, n, t, args.steps, args.warmup, args.spinup) for t in (args.threads or [1, 2])]
             if args.side_by_side:
-                rows.append(side_by_side(name, n, args.steps, args.warmup))
+                rows.append(side_by_side(name, n, args.steps, args.warmup, args.spinup))
             for row in rows:
                 if args.json:
                     print(json.dumps(row), flush=True)
@@ -135,10 +143,10 @@ def main(argv=None) -> int:
                 else:
                     print(f"{name:9s} N={n:3d} threads={row['threads']} fluid={row['fluid_particles']:6d} "
                           f"ghosts={row['ghost_particles']:5d} nb/particle={row['neighbours_per_particle']:5.1f} "
-                          f"evals/step={row['rhs_evaluations_per_step']:.0f} dt={row['mean_dt']:.2e} s "
+                          f"evals/step={row['rhs_evaluations_per_step']:.0f} dt={row['mean_dt']:.2e} s ({row['dt_limited_by']}) "
                           f"particle-steps/s={row['particle_steps_per_s']:9.0f} pairs/s={row['pair_interactions_per_s']:.3g} "
                           f"wall-s/sim-s={row['wall_s_per_sim_s']:7.1f} bytes/particle={row['bytes_per_particle']:.0f} "
-                          f"cpu/wall={row['cpu_s_per_wall_s']:.2f}",
+                          f"cpu/wall={row['cpu_s_per_wall_s']:.2f} particle-steps/cpu-s={row['particle_steps_per_cpu_s']:.0f}",
                           flush=True)
     return 0
 
