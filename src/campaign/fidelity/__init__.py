@@ -9,7 +9,8 @@
   failed criteria of cheaper levels, the other valid levels), logged, overridable;
 - ``physics``: SPH terms that follow the scene (LES only where Re and the resolved strain call
   for it), as advice on ``campaign.sph.settings.SPHSettings``;
-- ``campaign``: the hook of ``fidelity: auto`` campaign regions (one level per grid point).
+- ``campaign``: the hook of ``fidelity: auto`` campaign regions (one level per grid point);
+- ``convergence``: Richardson extrapolation and the error-against-cost table of a study.
 
 Sits above ``campaign.analysis`` in the import layers (beside ``campaign.runner``).
 """
