@@ -227,3 +227,13 @@ def test_cli_prints_level_and_reasons(capsys):
     assert main(["fidelity", "--amplitude", "0.03", "--period-ratio", "1.0", "--override", "sph",
                  "--max-level", "modal"]) == 2
     assert "--override" in capsys.readouterr().err
+
+
+def test_cli_fill_depth_and_resolution_reach_the_choice(capsys):
+    assert main(["fidelity", "--amplitude", "0.03", "--period-ratio", "0.867", "--fill-depth", "0.5",
+                 "--resolution", "20", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["measures"]["depth_ratio"] == 0.5
+    assert record["measures"]["critical_distance"] == pytest.approx(0.5 - 0.336801, abs=1e-5)
+    assert record["resolution"] == 20
+    assert record["level"] == "sph" and record["sph_advice"]["settings"]["resolution"] == 20
