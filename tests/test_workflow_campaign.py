@@ -125,6 +125,22 @@ def _completed_runs(directory: Path) -> dict[str, int]:
     return out
 
 
+def test_stale_snakemake_lock_is_removed_once_nothing_runs(finished):
+    summary = finished / "results/test/summary.html"
+    summary.unlink()  # one job to redo, so that Snakemake needs its lock
+    locks = finished / ".snakemake" / "locks"
+    locks.mkdir(parents=True, exist_ok=True)
+    (locks / "0.output.lock").write_text("results/test/summary.html\n")  # as a killed Snakemake leaves it
+    plain = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile"), "--configfile",
+                            str(REPO / "config" / "test.yaml"), "--directory", str(finished), "--cores", "1"],
+                           capture_output=True, text=True, timeout=300)
+    assert plain.returncode != 0 and "cannot be locked" in plain.stdout + plain.stderr
+    again = subprocess.run(_sweep_command(finished), capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "removing the stale Snakemake lock" in again.stderr and summary.is_file()
+    assert not locks.exists() or not any(locks.iterdir())
+
+
 @pytest.mark.slow
 def test_kill_and_resume_gives_the_same_table(finished, tmp_path):
     runs = tmp_path / "results/test/runs/modal"
