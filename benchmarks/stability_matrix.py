@@ -16,11 +16,12 @@ seconds (300 s is the reference record; ~5 minutes of one core at N = 10).
 
     python benchmarks/stability_matrix.py [--resolution 10] [--periods 8] [--long 0] [--only NAME] [--max-wall 120]
 
-Measured here (N = 10, 3 periods, 2-core shared box): A/L = 0.05 at T1 and A/L = 0.03 at
-T/T1 = 0.5 stop at t = 0.23 s and 0.09 s with "time step below 0.05 h/c0 (limited by the
-viscous bound)"; A/L = 0.03 at 1.6 runs stably (40 s wall for 6.1 s, 290 particles kept,
-density deviation 0.9%, volume drift 2e-4); the fill-depth-0.1 case used > 6 minutes of wall
-time without finishing 3 periods.
+Measured here (N = 10, 3 periods, 2-core shared box, solver of 5bcecfb): A/L = 0.05 at T1,
+A/L = 0.03 at T/T1 = 0.5 and c0 at 3 sqrt(g h) stop at t = 0.83 s, 0.13 s and 0.14 s with
+"time step below 0.05 h/c0 (limited by the viscous bound)" (with LES off as well, before
+5bcecfb); A/L = 0.03 at 1.6 ran stably (40 s wall for 6.1 s, 290 particles kept, density
+deviation 0.9%, volume drift 2e-4, before 5bcecfb); the fill-depth-0.1 case used > 6 minutes
+of wall time without finishing 3 periods (before --max-wall existed).
 """
 
 from __future__ import annotations
