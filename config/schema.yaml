@@ -61,6 +61,11 @@ properties:
     type: integer
     minimum: 1
     default: 60
+  checkpoint_wall:
+    description: wall-clock seconds between the checkpoints of a run (campaign run --checkpoint-wall)
+    type: integer
+    minimum: 1
+    default: 300
   scene:
     description: the physical problem shared by every run
     type: object

@@ -1,8 +1,8 @@
 """config/test.yaml end to end through `campaign sweep`: WEFD table, report, reuse, kill and resume."""
 
+import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -118,50 +118,55 @@ def test_rerun_recomputes_nothing_and_extension_runs_only_new_points(finished, t
 def _completed_runs(directory: Path) -> dict[str, int]:
     """Status files of the runs Snakemake has recorded as finished (no incomplete marker left)."""
     out = {}
-    for path in (directory / "results/test/runs/modal").glob("*.status.json"):
+    for path in (directory / "results/test/runs").glob("*/*.status.json"):
         marker = urlsafe_b64encode(str(path.relative_to(directory)).encode()).decode()
         if not (directory / ".snakemake" / "incomplete" / marker).exists():
             out[path.name] = path.stat().st_mtime_ns
     return out
 
 
-def test_stale_snakemake_lock_is_removed_once_nothing_runs(finished):
-    summary = finished / "results/test/summary.html"
-    summary.unlink()  # one job to redo, so that Snakemake needs its lock
-    locks = finished / ".snakemake" / "locks"
-    locks.mkdir(parents=True, exist_ok=True)
-    (locks / "0.output.lock").write_text("results/test/summary.html\n")  # as a killed Snakemake leaves it
-    plain = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile", str(REPO / "Snakefile"), "--configfile",
-                            str(REPO / "config" / "test.yaml"), "--directory", str(finished), "--cores", "1"],
-                           capture_output=True, text=True, timeout=300)
-    assert plain.returncode != 0 and "cannot be locked" in plain.stdout + plain.stderr
-    again = subprocess.run(_sweep_command(finished), capture_output=True, text=True, timeout=300)
-    assert again.returncode == 0, again.stderr[-3000:]
-    assert "removing the stale Snakemake lock" in again.stderr and summary.is_file()
-    assert not locks.exists() or not any(locks.iterdir())
+def _with_sph(tmp_path: Path) -> Path:
+    """config/test.yaml plus one coarse SPH run that checkpoints every wall second."""
+    config = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    config["checkpoint_wall"] = 1
+    config["regions"].append({"name": "sph", "model": "sph", "amplitude": 0.01, "period_ratio": 1.044,
+                              "resolution": 10, "periods": 4, "transient_periods": 1})
+    path = tmp_path / "with-sph.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
 
 
 @pytest.mark.slow
-def test_kill_and_resume_gives_the_same_table(finished, tmp_path):
-    runs = tmp_path / "results/test/runs/modal"
-    proc = subprocess.Popen(_sweep_command(tmp_path), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.monotonic() + 300
-    while not _completed_runs(tmp_path) and time.monotonic() < deadline and proc.poll() is None:
+def test_kill_and_resume_gives_the_same_tables(tmp_path):
+    configfile = _with_sph(tmp_path)
+    reference, killed = tmp_path / "reference", tmp_path / "killed"
+    done = subprocess.run(_sweep_command(reference, configfile=configfile), capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-4000:]
+    sph_runs = killed / "results/test/runs/sph"
+    proc = subprocess.Popen(_sweep_command(killed, configfile=configfile), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and proc.poll() is None:
+        if _completed_runs(killed) and list(sph_runs.glob("*.nc.ckpt")):
+            break  # one run finished, the SPH run is mid-way with a checkpoint: kill now
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)  # snakemake, the wrapper and every job, at once
     proc.wait()
-    done_before = _completed_runs(tmp_path)
-    assert 1 <= len(done_before) < 5, "the kill should land mid-campaign"
-    assert any((tmp_path / ".snakemake/locks").iterdir())  # Snakemake's lock, left stale
-    assert not campaign_processes(tmp_path)
-    resumed = subprocess.run(_sweep_command(tmp_path), capture_output=True, text=True, timeout=600)
+    done_before = _completed_runs(killed)
+    assert 1 <= len(done_before) < 6 and list(sph_runs.glob("*.nc.ckpt")), "the kill should land mid-campaign"
+    assert any((killed / ".snakemake/locks").iterdir())  # Snakemake's lock, left stale
+    assert not campaign_processes(killed)
+    resumed = subprocess.run(_sweep_command(killed, configfile=configfile), capture_output=True, text=True, timeout=900)
     assert resumed.returncode == 0, resumed.stderr[-4000:]
-    after = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.status.json")}
-    assert len(after) == 5 and all(after[name] == mtime for name, mtime in done_before.items())
-    a, b = read_wefd(tmp_path / TABLE), read_wefd(finished / TABLE)
-    for name in ("eta_max_mean", "eta_max_std", "n_maxima", "regime", "status"):
-        np.testing.assert_array_equal(a[name].values, b[name].values)
+    after = _completed_runs(killed)
+    assert len(after) == 6 and all(after[name] == mtime for name, mtime in done_before.items())
+    (sph_status,) = (killed / "results/test/runs/sph").glob("*.status.json")
+    assert json.loads(sph_status.read_text())["resumed_from_time"] > 0  # continued from its checkpoint
+    for region in ("modal", "blowup", "sph"):
+        a = read_wefd(killed / f"results/test/wefd/{region}.nc")
+        b = read_wefd(reference / f"results/test/wefd/{region}.nc")
+        for name in ("eta_max_mean", "eta_max_std", "n_maxima", "regime", "status"):
+            np.testing.assert_array_equal(a[name].values, b[name].values)
 
 
 def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):

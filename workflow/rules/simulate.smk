@@ -24,8 +24,8 @@ def _snapshot_times(spec):
 
 
 def run_arguments(wildcards):
-    """Only result-changing options (they are params, a rerun trigger); checkpoints keep their
-    default (every 300 s of wall time) so that no control setting can re-run a completed run."""
+    """Only result-changing options: params are a rerun trigger, so controls (threads, the
+    checkpoint interval) go through threads and resources, which never re-run a completed run."""
     spec = RUNS[wildcards.run_id]
     args = spec.arguments()
     if spec.numerics:
@@ -65,8 +65,10 @@ rule run:
     resources:
         mem_mb=run_resource("mem_mb"),
         runtime=run_resource("runtime"),
+        checkpoint_wall=config["checkpoint_wall"],
     shell:
-        "rc=0; campaign run {params.args} --threads {threads} --out {output.run} > {log} 2>&1 || rc=$?; "
+        "rc=0; campaign run {params.args} --threads {threads} --checkpoint-wall {resources.checkpoint_wall} "
+        "--out {output.run} > {log} 2>&1 || rc=$?; "
         "if [ $rc -ne 0 ]; then "
         "{{ [ $rc -eq 3 ] && [ -s {output.status} ]; }} || exit $rc; "
         "echo \"campaign run exited with status $rc; its status file records the failure\" >> {log}; "
