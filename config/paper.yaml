@@ -10,6 +10,7 @@ transient_periods: 80
 threads: 4
 mem_mb: 4000
 runtime: 2880            # minutes per SPH run job on the cluster (48 h)
+checkpoint_wall: 900     # a checkpoint every 15 wall minutes: a preempted job loses little
 regions:
   - name: sph
     model: sph
