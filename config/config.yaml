@@ -1,5 +1,5 @@
 # The default campaign (make campaign): the reference grid A/L = 0.01, 0.03, T/T1 = 0.5 ... 1.6
-# with the nonlinear modal model at every point, a few coarse SPH points at A/L = 0.03, and the
+# with the nonlinear modal model at every point, two coarse SPH points at A/L = 0.03, and the
 # linear, Duffing and modal theory curves. Sized for <= 15 minutes on 2 cores (README: costs).
 name: default
 periods: 150             # forcing periods simulated (the paper's 300 s are ~240 periods at T1)
@@ -14,10 +14,10 @@ regions:
   - name: sph
     model: sph
     amplitude: [0.03]
-    period_ratio: [0.9, 1.28]
-    resolution: 20                 # N = h/dr: coarse, minutes per run
-    periods: 24                    # ~30-40 simulated s: ~10 wall s per simulated s on one core
-    transient_periods: 14          # WEFD over the last 10 periods
+    period_ratio: [0.9, 1.1]
+    resolution: 16                 # N = h/dr: coarse (~15 wall s per simulated s on one core)
+    periods: 16                    # 18 and 22 simulated s: about 5 minutes of one core each
+    transient_periods: 8           # WEFD over the last 8 periods
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.5:1.6:0.005"
@@ -27,4 +27,4 @@ figures:
   cases:
     - {region: modal, amplitude: 0.03, period_ratio: 1.28}   # near 2 T2: doubling frequency
     - {region: modal, amplitude: 0.03, period_ratio: 0.9}
-    - {region: sph, amplitude: 0.03, period_ratio: 1.28}
+    - {region: sph, amplitude: 0.03, period_ratio: 1.1}
