@@ -74,3 +74,40 @@ def test_pressure_balances_the_body_force_next_to_walls(fx):
     assert near_wall.sum() > 10
     # the lattice moment M = 0.9992 I (test_sph_kernels) allows 0.08 %
     assert acc[deep].max() < 0.002 * np.hypot(fx, 9.81)
+
+
+def test_les_closures():
+    from campaign.sph.terms.les import eddy_viscosity, strain_rate_norm, van_driest
+
+    gamma = 3.0  # pure shear u = (gamma y, 0): |D| = sqrt(2 D:D) = gamma
+    assert strain_rate_norm(0.0, gamma, 0.0, 0.0) == pytest.approx(gamma, rel=1e-14)
+    assert strain_rate_norm(1.0, 0.0, 0.0, -1.0) == pytest.approx(2.0, rel=1e-14)  # u = (x, -y)
+    assert van_driest(0.0, 1.0, 1e-6, 26.0) == 0.0
+    assert van_driest(1.0, 1.0, 1e-6, 26.0) == pytest.approx(1.0)
+    assert van_driest(1e-4, 0.0, 1e-6, 26.0) == 0.0  # no tangential motion, no eddy viscosity
+    assert eddy_viscosity(0.18, 0.02, 0.5, 4.0) == pytest.approx((0.18 * 0.02 * 0.5) ** 2 * 4.0)
+
+
+def test_dynamic_diffusion_coefficient_from_a_linear_velocity_field():
+    """u = (a x + b y, c x - a y): the renormalised gradient is exact, so in the interior
+    nu_delta = (C_delta l)^2 |D| with |D| = sqrt(2 (2 a^2 + (b + c)^2 / 2)), l = R (the time-step
+    diffusivity of each particle is the largest pair value, here uniform)."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+    settings = SPHSettings.preset("reference", resolution=N, shifting="none", van_driest=False)
+    model = Model.build(scene, settings)
+    st = lattice(model, RHO0)
+    a, b, c = 0.3, 0.5, -0.1
+    u = a * st.x + b * st.y
+    v = c * st.x - a * st.y
+    nl = NeighbourLists(1.0, 1.0, model.support, 0.0)
+    nl.rebuild(st.x, st.y)
+    out = Rates.empty(st.n)
+    evaluate(st.x, st.y, u, v, st.rho, st.mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, 0.0, -9.81,
+             model.prm, model.sw, MODE_ALL, out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface,
+             out.acc2, out.numax)
+    d = np.sqrt(2 * (2 * a**2 + (b + c) ** 2 / 2))
+    # the renormalised gradient is exact for a linear field up to the free surface; within R of a
+    # wall the free-slip mirror is not the linear extension: keep i and its neighbours R away
+    interior = (st.x > 2 * model.support) & (st.x < 1 - 2 * model.support) & (st.y > 2 * model.support)
+    expected = (6.0 * model.support) ** 2 * d
+    np.testing.assert_allclose(out.numax[interior], expected, rtol=1e-9)
