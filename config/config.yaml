@@ -1,5 +1,5 @@
 # The default campaign (make campaign): the reference grid A/L = 0.01, 0.03, T/T1 = 0.5 ... 1.6
-# with the nonlinear modal model at every point, two coarse SPH points at A/L = 0.03, and the
+# with the nonlinear modal model at every point, two coarse SPH points at A/L = 0.01, and the
 # linear, Duffing and modal theory curves. Sized for <= 15 minutes on 2 cores (README: costs).
 name: default
 periods: 150             # forcing periods simulated (the paper's 300 s are ~240 periods at T1)
@@ -13,11 +13,11 @@ regions:
     numerics: {damping: 0.01}      # modal damping ratio xi (free modes decay by 0.7% over 80 periods)
   - name: sph
     model: sph
-    amplitude: [0.03]
+    amplitude: [0.01]
     period_ratio: [0.9, 1.1]
-    resolution: 16                 # N = h/dr: coarse (~15 wall s per simulated s on one core)
-    periods: 16                    # 18 and 22 simulated s: about 5 minutes of one core each
-    transient_periods: 8           # WEFD over the last 8 periods
+    resolution: 12                 # N = h/dr: coarse (~6 wall s per simulated s on one core)
+    periods: 24                    # 27 and 33 simulated s: about 3 minutes of one core each
+    transient_periods: 14          # WEFD over the last 10 periods
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.5:1.6:0.005"
@@ -27,4 +27,4 @@ figures:
   cases:
     - {region: modal, amplitude: 0.03, period_ratio: 1.28}   # near 2 T2: doubling frequency
     - {region: modal, amplitude: 0.03, period_ratio: 0.9}
-    - {region: sph, amplitude: 0.03, period_ratio: 1.1}
+    - {region: sph, amplitude: 0.01, period_ratio: 1.1}
