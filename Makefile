@@ -23,8 +23,8 @@ campaign: $(STAMP)
 ## regenerate the README's WEFD figure (docs/wefd-default.png) from the default campaign
 readme-figure: $(STAMP)
 	$(BIN)/campaign sweep --configfile config/config.yaml --cores $(CORES) -- \
-	    results/default/figures/readme-wefd-A0.03.png
-	mkdir -p docs && cp results/default/figures/readme-wefd-A0.03.png docs/wefd-default.png
+	    results/default/figures/readme-wefd-A0.01.png
+	mkdir -p docs && cp results/default/figures/readme-wefd-A0.01.png docs/wefd-default.png
 
 ## fast suite (the CI gate): everything not marked slow, plus the import contract
 test: $(STAMP)
