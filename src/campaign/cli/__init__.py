@@ -2,6 +2,8 @@
 
 Each subcommand lives in its own module under ``campaign.cli`` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int`` as the handler.
+Only the module of the command being run is imported (the models pull in numba, scipy and dask,
+which would otherwise cost every call, ``--help`` included, seconds of start-up).
 Errors raised on purpose (``campaign.errors.CampaignError``) are printed as one line naming the
 option or field, and the process exits with status 2.
 """
@@ -16,10 +18,19 @@ import sys
 from campaign import __version__
 from campaign.errors import CampaignError
 
-__all__ = ["main", "build_parser", "COMMAND_MODULES"]
+__all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMAND_MODULES: tuple[str, ...] = ("run", "snapshot", "sweep", "wefd", "classify", "periods", "theory", "fidelity")
-"""Subcommand modules, in the order ``--help`` lists them."""
+COMMANDS: dict[str, str] = {
+    "run": "run one scene with one model into a run file",
+    "snapshot": "draw or export SPH particle snapshots",
+    "sweep": "run or resume a Snakemake campaign (safe after a kill)",
+    "wefd": "reduce run files into a WEFD table",
+    "classify": "label the regime of one run",
+    "periods": "natural sloshing periods and the critical depth ratio",
+    "theory": "theory WEFD curves: linear, duffing or modal",
+    "fidelity": "which model a scene needs (automatic fidelity choice) and why",
+}
+"""Subcommand (= module under ``campaign.cli``) and its one-line help, in the order ``--help`` lists them."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,7 +40,13 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _requested_command(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv`` (the first word that is one), or None."""
+    return next((word for word in argv if word in COMMANDS), None)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser with ``command``'s module registered, or every command listed (none imported)."""
     parser = _Parser(
         prog="campaign",
         description="Sloshing parameter campaigns in a swaying 2D tank: theory, SPH, WEFD tables.",
@@ -38,13 +55,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages to stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in COMMAND_MODULES:
-        importlib.import_module(f"campaign.cli.{name}").register(sub)
+    for name, summary in COMMANDS.items():
+        if name == command:
+            importlib.import_module(f"campaign.cli.{name}").register(sub)
+        else:
+            sub.add_parser(name, help=summary, add_help=False)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(_requested_command(argv))
     args = parser.parse_args(argv)
     logging.basicConfig(
         level=logging.DEBUG if args.verbose else logging.INFO,

@@ -18,6 +18,7 @@ from campaign.analysis.wefd import DEFAULT_PROBE, first_natural_period, run_prob
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
 from campaign.cli.options import nonnegative_float
 from campaign.io import read_run
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -25,7 +26,7 @@ log = logging.getLogger(__name__)
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("classify", help="label the regime of one run", description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser("classify", help=COMMANDS["classify"], description=__doc__.split("\n\n")[0])
     p.add_argument("run", type=Path, metavar="RUN.nc", help="run file")
     p.add_argument("--probe", default=DEFAULT_PROBE, help="probe series to classify (default %(default)s)")
     p.add_argument("--transient-periods", type=nonnegative_float, default=DEFAULT_TRANSIENT_PERIODS,

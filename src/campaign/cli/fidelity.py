@@ -18,6 +18,7 @@ from campaign.fidelity import AUTO, DEFAULT_THRESHOLDS, LEVEL_NAMES, choose, lev
 from campaign.fidelity.physics import recommend_sph
 from campaign.scene import STANDARD_GRAVITY, Scene, Tank
 from campaign.sph.settings import SPHSettings
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -33,7 +34,7 @@ def _resolution(text: str) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("fidelity", help="which model a scene needs (automatic fidelity choice) and why",
+    p = subparsers.add_parser("fidelity", help=COMMANDS["fidelity"],
                               description=__doc__.split("\n\n")[0])
     p.add_argument("--amplitude", type=nonnegative_float, required=True, help="sway amplitude A/L")
     p.add_argument("--period-ratio", type=positive_float, required=True, help="sway period T/T1")

@@ -15,6 +15,7 @@ from campaign.scene import STANDARD_GRAVITY, Tank
 from campaign.theory import critical_depth_ratio
 from campaign.theory.linear import natural_periods
 from campaign.theory.validity import resonance_ratios
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -30,7 +31,7 @@ def _modes(text: str) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("periods", help="natural sloshing periods and the critical depth ratio",
+    p = subparsers.add_parser("periods", help=COMMANDS["periods"],
                               description=__doc__.split("\n\n")[0])
     p.add_argument("--fill-depth", type=positive_float, default=0.35, help="still-water depth h (m; default 0.35)")
     p.add_argument("--length", "--tank-length", dest="length", type=positive_float, default=1.0,

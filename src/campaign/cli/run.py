@@ -18,6 +18,7 @@ import yaml
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.errors import InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
+from campaign.cli import COMMANDS
 
 __all__ = ["register", "EXIT_MODEL_FAILED"]
 
@@ -49,7 +50,7 @@ def _numbers(text: str) -> list[float]:
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "run",
-        help="run one scene with one model into a run file",
+        help=COMMANDS["run"],
         description=__doc__.split("\n\n")[0],
         epilog="Exit status: 0 done, 2 bad input, 3 the model failed (run and status files written).",
     )

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from campaign.errors import InputError
 from campaign.io.snapshots import read_snapshots, select_snapshot, write_pvd, write_vtu
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -19,7 +20,7 @@ FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("snapshot", help="draw or export SPH particle snapshots", description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser("snapshot", help=COMMANDS["snapshot"], description=__doc__.split("\n\n")[0])
     p.add_argument("snapshots", type=Path, metavar="RUN.snap.nc", help="snapshot file written by campaign run --snapshots")
     p.add_argument("--time", type=float, help="simulated time (s) of the snapshot (not needed for .pvd)")
     p.add_argument("--out", type=Path, required=True, help="fig.png|.pdf|.svg, snap.vtu, or all.pvd")

@@ -15,6 +15,7 @@ import argparse
 from pathlib import Path
 
 from campaign.sweep import SweepOptions, run_sweep
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -32,7 +33,7 @@ def _cores(text: str) -> int:
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "sweep",
-        help="run or resume a Snakemake campaign (safe after a kill)",
+        help=COMMANDS["sweep"],
         description=__doc__.split("\n\n")[0],
     )
     p.add_argument("--configfile", type=Path, default=Path("config/config.yaml"),

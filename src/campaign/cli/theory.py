@@ -21,6 +21,7 @@ from campaign.scene import STANDARD_GRAVITY, Probe, Scene, Tank, default_probes,
 from campaign.theory.duffing import M_AT
 from campaign.theory.linear import LINEAR_MODES
 from campaign.theory.modal import FORMS, ModalSettings
+from campaign.cli import COMMANDS
 
 __all__ = ["register", "THEORY_MODELS"]
 
@@ -53,7 +54,7 @@ def _positions(text: str) -> list[float]:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("theory", help="theory WEFD curves: linear, duffing or modal",
+    p = subparsers.add_parser("theory", help=COMMANDS["theory"],
                               description=__doc__.split("\n\n")[0])
     p.add_argument("--model", choices=THEORY_MODELS, required=True,
                    help="linear steady response, duffing steady branches, or modal ODEs in time")

@@ -15,6 +15,7 @@ from campaign.analysis.wefd import DEFAULT_PROBE, MAXIMA_METHODS
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
 from campaign.cli.options import nonnegative_float
 from campaign.errors import InputError
+from campaign.cli import COMMANDS
 
 __all__ = ["register"]
 
@@ -30,7 +31,7 @@ def _workers(text: str) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("wefd", help="reduce run files into a WEFD table", description=__doc__.split("\n\n")[0])
+    p = subparsers.add_parser("wefd", help=COMMANDS["wefd"], description=__doc__.split("\n\n")[0])
     p.add_argument("runs", type=Path, nargs="+", metavar="RUN.nc", help="run files, or folders of run files")
     p.add_argument("--out", type=Path, required=True, help="WEFD table to write (.nc; a .csv is written beside it)")
     p.add_argument("--transient-periods", type=nonnegative_float, default=DEFAULT_TRANSIENT_PERIODS,
