@@ -12,7 +12,7 @@ import argparse
 import json
 from dataclasses import replace
 
-from campaign.cli.options import nonnegative_float, positive_float
+from campaign.cli.options import nonnegative_float, positive_float, integer_in
 from campaign.errors import InputError
 from campaign.fidelity import AUTO, DEFAULT_THRESHOLDS, LEVEL_NAMES, choose, levels_up_to
 from campaign.fidelity.physics import recommend_sph
@@ -21,16 +21,6 @@ from campaign.sph.settings import SPHSettings
 from campaign.cli import COMMANDS
 
 __all__ = ["register"]
-
-
-def _resolution(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 4 <= value <= 2000:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an SPH resolution N = h/dr in 4 .. 2000")
-    return value
 
 
 def register(subparsers) -> None:
@@ -44,7 +34,7 @@ def register(subparsers) -> None:
     p.add_argument("--gravity", type=positive_float, default=STANDARD_GRAVITY, help="g (m/s^2; default 9.81)")
     p.add_argument("--damping", type=positive_float, default=DEFAULT_THRESHOLDS.damping,
                    help=f"modal damping ratio of the estimates (default {DEFAULT_THRESHOLDS.damping:g})")
-    p.add_argument("--resolution", type=_resolution, default=DEFAULT_THRESHOLDS.sph_resolution,
+    p.add_argument("--resolution", type=integer_in(4, 2000, "an SPH resolution N = h/dr"), default=DEFAULT_THRESHOLDS.sph_resolution,
                    help=f"SPH resolution N of the sph level (default {DEFAULT_THRESHOLDS.sph_resolution})")
     p.add_argument("--max-level", choices=LEVEL_NAMES, default=LEVEL_NAMES[-1],
                    help="most expensive level considered (default sph)")

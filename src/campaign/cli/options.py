@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-__all__ = ["positive_float", "nonnegative_float", "float_range", "format_ratio"]
+__all__ = ["positive_float", "nonnegative_float", "integer_in", "positive_int", "float_range", "format_ratio"]
 
 
 def positive_float(text: str) -> float:
@@ -30,6 +30,29 @@ def nonnegative_float(text: str) -> float:
     if not (math.isfinite(value) and value >= 0):
         raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
     return value
+
+
+def integer_in(low: int, high: int | None = None, what: str = "an integer"):
+    """An option type accepting integers in ``low .. high`` (no upper bound when ``high`` is None).
+
+    ``what`` names the quantity in the message, e.g. "a number of modes".
+    """
+    allowed = f"{what} >= {low}" if high is None else f"{what} in {low} .. {high}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {allowed}")
+        return value
+
+    return parse
+
+
+positive_int = integer_in(1)
+"""An integer >= 1 (counts: cores, workers, steps)."""
 
 
 def format_ratio(value: float) -> float:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from campaign.cli.options import positive_float
+from campaign.cli.options import positive_float, integer_in
 from campaign.errors import InputError
 from campaign.scene import STANDARD_GRAVITY, Tank
 from campaign.theory import critical_depth_ratio
@@ -18,16 +18,6 @@ from campaign.theory.validity import resonance_ratios
 from campaign.cli import COMMANDS
 
 __all__ = ["register"]
-
-
-def _modes(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 1 <= value <= 1000:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a number of modes in 1 .. 1000")
-    return value
 
 
 def register(subparsers) -> None:
@@ -39,7 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--height", "--tank-height", dest="height", type=positive_float, default=1.0,
                    help="tank height (m; default 1.0; only checked against the fill depth)")
     p.add_argument("--gravity", type=positive_float, default=STANDARD_GRAVITY, help="g (m/s^2; default 9.81)")
-    p.add_argument("--modes", type=_modes, default=5, help="number of modes listed (default 5)")
+    p.add_argument("--modes", type=integer_in(1, 1000, "a number of modes"), default=5, help="number of modes listed (default 5)")
     p.set_defaults(func=main)
 
 

@@ -16,18 +16,9 @@ from pathlib import Path
 
 from campaign.sweep import SweepOptions, run_sweep
 from campaign.cli import COMMANDS
+from campaign.cli.options import positive_int
 
 __all__ = ["register"]
-
-
-def _cores(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
-    return value
 
 
 def register(subparsers) -> None:
@@ -41,7 +32,7 @@ def register(subparsers) -> None:
     p.add_argument("--snakefile", type=Path, default=Path("Snakefile"), help="workflow (default ./Snakefile)")
     p.add_argument("--directory", type=Path, default=Path("."),
                    help="working directory: results/ and .snakemake/ go there (default .)")
-    p.add_argument("--cores", type=_cores, default=2, help="CPU cores Snakemake may use (default 2)")
+    p.add_argument("--cores", type=positive_int, default=2, help="CPU cores Snakemake may use (default 2)")
     p.add_argument("--report", type=Path, metavar="FILE.html", help="also build the HTML report at FILE.html")
     p.add_argument("-n", "--dry-run", action="store_true", help="only show what would run")
     p.add_argument("snakemake_args", nargs=argparse.REMAINDER, metavar="-- ARGS",

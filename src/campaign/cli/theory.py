@@ -14,7 +14,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from campaign.cli.options import float_range, nonnegative_float, positive_float
+from campaign.cli.options import float_range, nonnegative_float, positive_float, positive_int
 from campaign.errors import InputError
 from campaign.io import ensure_writable_folder, write_wefd
 from campaign.scene import STANDARD_GRAVITY, Probe, Scene, Tank, default_probes, probe_name
@@ -33,16 +33,6 @@ def _damping(text: str) -> float:
     value = nonnegative_float(text)
     if value >= 1.0:
         raise argparse.ArgumentTypeError(f"{text!r} must be a damping ratio 0 <= xi < 1")
-    return value
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
     return value
 
 
@@ -72,7 +62,7 @@ def register(subparsers) -> None:
     p.add_argument("--probes", type=_positions, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
     p.add_argument("--damping", type=_damping, default=0.01,
                    help="modal damping ratio xi of every mode (default 0.01; 0: inviscid)")
-    p.add_argument("--modes", type=_count,
+    p.add_argument("--modes", type=positive_int,
                    help=f"number of modes (default {LINEAR_MODES} for linear/duffing, {MODAL_MODES} for modal)")
     p.add_argument("--form", choices=FORMS, default="implicit",
                    help="modal: modal equations solved as written (implicit) or explicit-truncated (default implicit)")
@@ -86,8 +76,8 @@ def register(subparsers) -> None:
                    help="modal: forcing periods skipped before the maxima window (default 80)")
     p.add_argument("--ramp-periods", type=nonnegative_float, default=0.0,
                    help="modal: start-up ramp of the sway in forcing periods (default 0: abrupt start)")
-    p.add_argument("--steps-per-period", type=_count, default=200, help="modal: RK4 steps per forcing period (default 200)")
-    p.add_argument("--samples-per-period", type=_count, default=100,
+    p.add_argument("--steps-per-period", type=positive_int, default=200, help="modal: RK4 steps per forcing period (default 200)")
+    p.add_argument("--samples-per-period", type=positive_int, default=100,
                    help="modal: eta samples per forcing period (default 100; must divide --steps-per-period)")
     p.add_argument("--maxima", choices=("per_period", "local"), default="per_period",
                    help="modal: maxima rule of the WEFD reduction (default per_period)")

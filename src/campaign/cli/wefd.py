@@ -13,21 +13,11 @@ from pathlib import Path
 from campaign.analysis.reduction import SCHEDULERS, reduce_campaign
 from campaign.analysis.wefd import DEFAULT_PROBE, MAXIMA_METHODS
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
-from campaign.cli.options import nonnegative_float
+from campaign.cli.options import nonnegative_float, positive_int
 from campaign.errors import InputError
 from campaign.cli import COMMANDS
 
 __all__ = ["register"]
-
-
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
-    return value
 
 
 def register(subparsers) -> None:
@@ -39,7 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--method", choices=MAXIMA_METHODS, default="per_period",
                    help="maxima: one per forcing period, or every prominent local peak (default %(default)s)")
     p.add_argument("--probe", default=DEFAULT_PROBE, help="probe whose series labels the regime (default %(default)s)")
-    p.add_argument("--workers", type=_workers, default=2, help="dask workers (default %(default)d)")
+    p.add_argument("--workers", type=positive_int, default=2, help="dask workers (default %(default)d)")
     p.add_argument("--scheduler", choices=SCHEDULERS, default="threads", help="dask scheduler (default %(default)s)")
     p.add_argument("--no-csv", action="store_true", help="write the netCDF table only")
     p.set_defaults(func=main)
