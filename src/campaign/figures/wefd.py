@@ -40,6 +40,7 @@ REGIME_STYLES: dict[str, tuple[str, str]] = {
     "quasi-periodic": ("P", "tab:cyan"),
     "chaotic": ("*", "tab:red"),
     "transient": ("h", "tab:gray"),
+    "unclassified": ("d", "black"),
 }
 """Marker and colour of each regime label (analysis.regimes); unknown labels get a black dot."""
 
@@ -119,12 +120,14 @@ def _draw_points(ax, point: xr.Dataset, label: str) -> float:
     std = np.asarray(point["eta_max_std"].values, float)
     regimes = np.asarray(point["regime"].values).astype(str) if "regime" in point else np.full(ratio.shape, "")
     failed = _failed(point)
+    simulated = "model" in point and (np.asarray(point["model"].values).astype(str) == "sph").any()
+    size, edge = (9, "black") if simulated else (5, "none")  # SPH points stand out over the modal ones
     top = 0.0
     for regime in sorted(set(regimes[~failed])):
         sel = (regimes == regime) & ~failed
         marker, colour = REGIME_STYLES.get(regime, _FALLBACK_STYLE)
-        ax.errorbar(ratio[sel], mean[sel], yerr=std[sel], fmt=marker, color=colour, ms=5, capsize=2,
-                    lw=0.8, label=f"{label}: {regime or 'unlabelled'}")
+        ax.errorbar(ratio[sel], mean[sel], yerr=std[sel], fmt=marker, color=colour, ms=size, mec=edge, capsize=2,
+                    lw=0.8, label=f"{label}: {regime or 'unlabelled'}", zorder=3 if simulated else 2)
         top = max(top, float(np.nanmax(mean[sel] + np.nan_to_num(std[sel]))))
     if failed.any():
         ax.plot(ratio[failed], np.zeros(int(failed.sum())), "x", color="red", ms=8, mew=2, clip_on=False,
