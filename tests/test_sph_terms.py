@@ -88,12 +88,13 @@ def test_les_closures():
     assert eddy_viscosity(0.18, 0.02, 0.5, 4.0) == pytest.approx((0.18 * 0.02 * 0.5) ** 2 * 4.0)
 
 
-def test_dynamic_diffusion_coefficient_from_a_linear_velocity_field():
+@pytest.mark.parametrize("cap", [0.0, 0.1])
+def test_dynamic_diffusion_coefficient_from_a_linear_velocity_field(cap):
     """u = (a x + b y, c x - a y): the renormalised gradient is exact, so in the interior
     nu_delta = (C_delta l)^2 |D| with |D| = sqrt(2 (2 a^2 + (b + c)^2 / 2)), l = R (the time-step
     diffusivity of each particle is the largest pair value, here uniform)."""
     scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
-    settings = SPHSettings.preset("reference", resolution=N, shifting="none", van_driest=False)
+    settings = SPHSettings.preset("reference", resolution=N, shifting="none", van_driest=False, c_delta_cap=cap)
     model = Model.build(scene, settings)
     st = lattice(model, RHO0)
     a, b, c = 0.3, 0.5, -0.1
@@ -110,4 +111,7 @@ def test_dynamic_diffusion_coefficient_from_a_linear_velocity_field():
     # wall the free-slip mirror is not the linear extension: keep i and its neighbours R away
     interior = (st.x > 2 * model.support) & (st.x < 1 - 2 * model.support) & (st.y > 2 * model.support)
     expected = (6.0 * model.support) ** 2 * d
+    if cap:
+        assert cap * model.h * model.sound_speed < expected  # the cap acts
+        expected = cap * model.h * model.sound_speed
     np.testing.assert_allclose(out.numax[interior], expected, rtol=1e-9)

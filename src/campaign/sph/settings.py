@@ -62,7 +62,8 @@ class SPHSettings:
     sound_speed: c0 (m/s); 0 picks c0 = sound_speed_factor * max(velocity_scale, sqrt(g h)).
     velocity_scale: a-priori maximum fluid speed U_max (m/s): c0 rule, shifting coefficient and clip.
     integrator: a key of INTEGRATORS. density_diffusion: a key of DENSITY_DIFFUSION, with
-    ``delta`` (constant variants) and ``c_delta`` (dynamic variant).
+    ``delta`` (constant variants) and ``c_delta`` (dynamic variant); ``c_delta_cap`` > 0 caps the
+    dynamic coefficient at c_delta_cap h c0 (0: no cap; the reference study has none).
     les / smagorinsky / van_driest / van_driest_a: Smagorinsky sub-grid viscosity nu_T = (Cs l f_vD)^2 |D|.
     filter_length_ratio: LES filter length l in kernel supports R.
     artificial_viscosity: alpha of the Monaghan-type viscosity rho0 alpha h c0 (0: off).
@@ -90,6 +91,7 @@ class SPHSettings:
     density_diffusion: str = "les"
     delta: float = 0.1
     c_delta: float = 6.0
+    c_delta_cap: float = 0.0
     les: bool = True
     smagorinsky: float = 0.18
     van_driest: bool = True
@@ -148,6 +150,7 @@ class SPHSettings:
             "velocity_scale": (1e-3, 100.0, "> 0 m/s"),
             "delta": (0.0, 1.0, "0 <= delta <= 1"),
             "c_delta": (0.0, 100.0, "0 <= C_delta <= 100"),
+            "c_delta_cap": (0.0, 100.0, "0 (no cap) ... 100, in units of h c0"),
             "smagorinsky": (0.0, 1.0, "0 <= Cs <= 1"),
             "van_driest_a": (1.0, 1000.0, "A+ > 0"),
             "filter_length_ratio": (0.1, 10.0, "0.1 ... 10 kernel supports"),

@@ -40,7 +40,8 @@ __all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES", "MODE_ALL", "MODE_CON
 # float parameters
 P_H, P_R, P_RHO0, P_C0, P_NU, P_DELTA, P_CDELTA, P_CS, P_VDA, P_FILTER = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 P_ALPHA, P_RT, P_WDR, P_CSH, P_CLIP, P_LENGTH, P_HEIGHT, P_HS = 10, 11, 12, 13, 14, 15, 16, 17
-N_PRM = 18
+P_NUDCAP = 18
+N_PRM = 19
 # switches
 S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT = 0, 1, 2, 3, 4, 5, 6, 7
 N_SW = 8
@@ -192,7 +193,10 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
         if diff == 3:
             dnorm = strain_rate_norm(fxx * lxx + fxy * lxy, fxx * lyx + fxy * lyy,
                                      fyx * lxx + fyy * lxy, fyx * lyx + fyy * lyy)
-            NUD[i] = eddy_viscosity(prm[P_CDELTA], filt, 1.0, dnorm)
+            nud = eddy_viscosity(prm[P_CDELTA], filt, 1.0, dnorm)
+            if prm[P_NUDCAP] > 0.0 and nud > prm[P_NUDCAP]:
+                nud = prm[P_NUDCAP]
+            NUD[i] = nud
         fs = 0
         if lmin <= LAMBDA_SURFACE:
             fs = 1
