@@ -92,3 +92,18 @@ def test_duplicate_points_short_runs_and_missing_files_are_named(campaign, tmp_p
         reduce_campaign([tmp_path / "nowhere"])
     with pytest.raises(RunFileError, match="do not combine"):
         reduce_campaign([campaign / "run_0_0.nc", campaign / "run_1_1.nc"], transient_periods=TRANSIENT)
+
+
+def test_dask_reduction_in_batches_equals_the_loop(campaign):
+    """50 files in batches of 7 (the last one short) and of 1: the same table as the loop, the failed run included."""
+    loop = reduce_campaign_loop([campaign], transient_periods=TRANSIENT)
+    for batch in (7, 1):
+        xr.testing.assert_identical(reduce_campaign([campaign], transient_periods=TRANSIENT, batch_files=batch), loop)
+    # a grid point missing, the two halves of the grid in different batches, a bad batch size: all named
+    files = sorted(campaign.glob("*.nc"))
+    with pytest.raises(RunFileError, match="do not combine.*49 given; no run at A/L = 0.04, T/T1 = 1.5"):
+        reduce_campaign([f for f in files if f.stem != "run_4_9"], transient_periods=TRANSIENT, batch_files=7)
+    with pytest.raises(RunFileError, match="run_0_0.nc is given more than once"):
+        reduce_campaign([*files, files[0]], transient_periods=TRANSIENT, batch_files=7)
+    with pytest.raises(InputError, match="batch_files"):
+        reduce_campaign([campaign], batch_files=0)

@@ -1,20 +1,25 @@
-"""WEFD table of a campaign: every run file reduced with xarray + dask into one table.
+"""WEFD table of a campaign: the run files reduced with xarray + dask, in bounded batches, into one table.
 
-``reduce_campaign`` opens all run files with ``xarray.open_mfdataset`` (netCDF4 engine, no index
-built on ``time``, so opening reads metadata only) and combines them by their scalar coordinates
-(amplitude, period_ratio) with every combine option explicit. The preprocessing turns each file
-into a lazy per-run reduction (one dask task per file that reads that file's series, takes its
-maxima and labels its regime), so a run's series is in memory only while its task runs and at
-most ``_OPEN_FILES`` files are held open. Files are opened and preprocessed one after the other
-(``parallel=True`` under dask's synchronous scheduler, so each opened file is released once
-reduced to its lazy point; opening netCDF files from several threads at once crashes
-netCDF-C/HDF5); the reductions then run on ``workers`` threads, their reads serialised by
-xarray's HDF5 lock. What stays per file is its small lazy point (about 50 kB).
+``reduce_campaign`` takes the run files ``BATCH_FILES`` at a time. Each batch is opened with
+``xarray.open_mfdataset`` (netCDF4 engine, no index built on ``time``, so opening reads metadata
+only; every combine option explicit) whose preprocessing turns each file into a lazy per-run
+record (one dask task per file that reads that file's series, takes its maxima and labels its
+regime), combined ``nested`` along a new ``run`` dimension (a batch is not a grid). The batch is
+then computed on ``workers`` threads (reads serialised by xarray's HDF5 lock), and only its small
+computed numbers (statistics, regime code, model, status per run; about 1 kB a file) are kept;
+its lazy records (about 50-70 kB a file of xarray objects and dask graph) are dropped before the
+next batch is opened. So a run's series is in memory only while its task runs, at most
+``_OPEN_FILES`` files are held open, and peak memory is bounded by one batch, whatever the number
+of files. Within a batch files are opened and preprocessed one after the other (``parallel=True``
+under dask's synchronous scheduler; opening netCDF files from several threads at once crashes
+netCDF-C/HDF5). The (amplitude x period_ratio) grid is assembled from the kept numbers at the end.
 
 A run whose ``status`` attribute is not "ok" is not read: its point gets NaN statistics,
 ``n_maxima`` = 0, the regime ``unclassified`` and its status in the table's ``status`` variable.
 Mixed models are allowed; ``model`` says which produced each point. The runs must form a full
-(amplitude x period_ratio) grid, share the probes and the tank, and have one file per grid point.
+(amplitude x period_ratio) grid, share the probes and the tank, and have one file per grid point:
+duplicates and different tanks are named before each batch is computed, different probes when
+they meet (in a batch, or between batches), a grid with missing points once every batch is done.
 
 ``reduce_campaign_loop`` does the same one file after the other without dask (reference and
 benchmark baseline).
@@ -46,14 +51,21 @@ from campaign.errors import CampaignError, InputError, RunFileError, WindowError
 from campaign.io import build_wefd_dataset, read_run, write_wefd
 from campaign.io.runfile import REQUIRED_RUN_ATTRS
 
-__all__ = ["SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
+__all__ = ["BATCH_FILES", "SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
 
 log = logging.getLogger(__name__)
 
 SCHEDULERS = ("threads", "synchronous")
 """dask schedulers ``reduce_campaign`` accepts (``workers`` threads). Not "processes": HDF5 handles do not survive a fork."""
 
+BATCH_FILES = 256
+"""Run files ``reduce_campaign`` opens and computes per batch (its default ``batch_files``): bounds
+the peak memory of the lazy records to one batch (~256 x 70 kB), while leaving the ``workers``
+plenty of files to share."""
+
 _TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
+_RECORD_VARS = ("source", "amplitude", "period_ratio", "block", "probe_x", "model", "status",
+                "fidelity_level", "fidelity_reason")
 _OPEN_FILES = 16
 """Run files xarray keeps open at once while reducing (each holds its decompressed chunks, ~2 MB)."""
 _CODES = {label: i for i, label in enumerate(REGIMES)}
@@ -121,6 +133,28 @@ def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, fideli
     )
 
 
+def _record(source, amplitude, ratio, probes, probe_x, block, model, status, fidelity) -> xr.Dataset:
+    """One run as a batch member: its (n_probes, 4) block (lazy or not) and scalars, no grid dimension."""
+
+    def text(value: str):
+        return (), np.array(value, dtype=object)
+
+    return xr.Dataset(
+        data_vars={
+            "source": text(source),
+            "amplitude": ((), float(amplitude)),
+            "period_ratio": ((), float(ratio)),
+            "block": (("probe", "stat"), block),
+            "probe_x": ("probe", np.asarray(probe_x, dtype=float)),
+            "model": text(model),
+            "status": text(status),
+            "fidelity_level": text(fidelity[0]),
+            "fidelity_reason": text(fidelity[1]),
+        },
+        coords={"probe": [str(p) for p in probes]},
+    )
+
+
 def _diagnose(seen: list[tuple[str, float, float, tuple]]) -> None:
     """Raise RunFileError for duplicated grid points or different tanks among (source, A/L, T/T1, tank)."""
     points: dict[tuple[float, float], str] = {}
@@ -138,7 +172,7 @@ def _diagnose(seen: list[tuple[str, float, float, tuple]]) -> None:
 
 
 class _Preprocess:
-    """Turns one opened run file into its lazy reduction; records what each file says for checks."""
+    """Turns one opened run file into its lazy per-run record; records what each file says for checks."""
 
     def __init__(self, transient_periods, method, probe, thresholds):
         self.options = (transient_periods, method, thresholds)
@@ -168,13 +202,91 @@ class _Preprocess:
             out = da.from_delayed(block, shape=(n_probes, 4), dtype=float)
         else:
             out = np.column_stack([np.full((n_probes, 2), np.nan), np.zeros(n_probes), np.full(n_probes, -1.0)])
-        tank = tuple(float(ds.attrs[a]) for a in _TANK_ATTRS)
         fidelity = (str(ds.attrs.get("fidelity_level", "")), str(ds.attrs.get("fidelity_reason", "")))
-        return _point(amplitude, ratio, probes, probe_x, out,
-                      str(ds.attrs["model"]), status, tank, fidelity)
+        return _record(source, amplitude, ratio, probes, probe_x, out, str(ds.attrs["model"]), status, fidelity)
 
     def diagnose(self) -> None:
         _diagnose(self.seen)
+
+
+def _not_a_grid(n_files: int, detail) -> RunFileError:
+    return RunFileError(f"the {n_files} run files do not combine into one (amplitude x period_ratio) grid "
+                        f"with the same probes: {detail}")
+
+
+def _reduce_batch(batch: list[Path], prep: _Preprocess, scheduler: str, workers: int, n_files: int) -> dict:
+    """One batch opened (file by file), checked and computed: its runs' numbers as numpy arrays along ``run``."""
+    try:
+        # open + preprocess file by file (synchronous): each opened file is dropped as soon as
+        # it is reduced to its lazy record, and netCDF-C never opens two files at once
+        with dask.config.set(scheduler="synchronous"):
+            lazy = xr.open_mfdataset(
+                [str(f) for f in batch], engine="netcdf4", chunks=None, create_default_indexes=False,
+                preprocess=prep, parallel=True, combine="nested", concat_dim="run", compat="equals",
+                data_vars="all", coords="different", join="exact", combine_attrs="drop",
+            )
+    except CampaignError:
+        raise
+    except ValueError as exc:  # from the nested combine: different probes within the batch
+        prep.diagnose()
+        raise _not_a_grid(n_files, exc) from exc
+    try:
+        prep.diagnose()
+        with dask.config.set(scheduler=scheduler, num_workers=workers):
+            done = lazy.compute()
+    finally:
+        lazy.close()
+    return {"probe": done["probe"].values, **{name: done[name].values for name in _RECORD_VARS}}
+
+
+def _grid(batches: list[dict], tank: tuple, n_files: int) -> xr.Dataset:
+    """The computed runs of every batch placed on their (amplitude x period_ratio) grid (ascending, as
+    ``xr.combine_by_coords`` orders it); RunFileError unless they fill it with the same probes."""
+    first = batches[0]
+    for b in batches[1:]:
+        if list(b["probe"]) != list(first["probe"]):
+            raise _not_a_grid(n_files, f"run files {first['source'][0]} and {b['source'][0]} have probes "
+                                       f"{', '.join(map(str, first['probe']))} and {', '.join(map(str, b['probe']))}")
+    runs = {name: np.concatenate([b[name] for b in batches]) for name in _RECORD_VARS}
+    moved = np.flatnonzero(np.any(runs["probe_x"] != runs["probe_x"][0], axis=1))
+    if moved.size:
+        raise _not_a_grid(n_files, f"run files {runs['source'][0]} and {runs['source'][moved[0]]} place the probes "
+                                   f"at x = {runs['probe_x'][0].tolist()} and {runs['probe_x'][moved[0]].tolist()} m")
+    amplitudes, i = np.unique(runs["amplitude"], return_inverse=True)
+    ratios, j = np.unique(runs["period_ratio"], return_inverse=True)
+    shape = (amplitudes.size, ratios.size)
+    runs_at = np.zeros(shape, dtype=int)
+    np.add.at(runs_at, (i, j), 1)
+    if runs_at.max() > 1:  # _diagnose rejected two files on one point: this is one file named twice
+        twice = int(np.flatnonzero(runs_at[i, j] > 1)[0])
+        raise _not_a_grid(n_files, f"run file {runs['source'][twice]} is given more than once")
+    filled = runs_at == 1
+    if not filled.all():
+        missing = ", ".join(f"A/L = {amplitudes[a]:g}, T/T1 = {ratios[r]:g}" for a, r in np.argwhere(~filled)[:3])
+        raise _not_a_grid(n_files, f"{shape[0]} amplitudes x {shape[1]} period ratios need {filled.size} runs, "
+                                   f"{int(filled.sum())} given; no run at {missing}"
+                                   f"{' ...' if filled.size - filled.sum() > 3 else ''}")
+
+    def on_grid(values, fill, dtype):
+        grid = np.full(shape + values.shape[1:], fill, dtype=dtype)
+        grid[i, j] = values
+        return grid
+
+    block = runs["block"].astype(float)
+    point = ("amplitude", "period_ratio")
+    return xr.Dataset(
+        data_vars={
+            "eta_max_mean": (point + ("probe",), on_grid(block[..., 0], np.nan, float)),
+            "eta_max_std": (point + ("probe",), on_grid(block[..., 1], np.nan, float)),
+            "n_maxima": (point + ("probe",), on_grid(block[..., 2], np.nan, float)),
+            "regime_code": (point, on_grid(block[:, 0, 3], np.nan, float)),
+            **{name: (point, on_grid(runs[name], "", object))
+               for name in ("model", "status", "fidelity_level", "fidelity_reason")},
+        },
+        coords={"amplitude": amplitudes, "period_ratio": ratios, "probe": first["probe"],
+                "probe_x": ("probe", runs["probe_x"][0])},
+        attrs=dict(zip(_TANK_ATTRS, tank)),
+    )
 
 
 def _table(combined: xr.Dataset, attrs: dict) -> xr.Dataset:
@@ -222,39 +334,23 @@ def reduce_campaign(
     workers: int = 2,
     scheduler: str = "threads",
     csv: bool = True,
+    batch_files: int = BATCH_FILES,
 ) -> xr.Dataset:
     """WEFD table of the run files (or folders of them) in ``paths``, written to ``out`` if given.
 
-    ``probe`` labels each point's regime; dask runs with ``workers`` threads or processes of
-    ``scheduler``. Writes netCDF (and CSV beside it with ``csv``) atomically; returns the table.
+    ``probe`` labels each point's regime; dask runs with ``workers`` threads of ``scheduler``,
+    ``batch_files`` files at a time (peak memory bounded by one batch). Writes netCDF (and CSV
+    beside it with ``csv``) atomically; returns the table.
     """
     _check_options(transient_periods, method, scheduler, workers)
+    if not (isinstance(batch_files, int) and batch_files >= 1):
+        raise InputError("batch_files", batch_files, "must be an integer >= 1")
     files = collect_run_files(paths)
     prep = _Preprocess(transient_periods, method, probe, thresholds)
     with xr.set_options(file_cache_maxsize=_OPEN_FILES):
-        try:
-            # open + preprocess file by file (synchronous): each opened file is dropped as soon as
-            # it is reduced to its lazy point, and netCDF-C never opens two files at once
-            with dask.config.set(scheduler="synchronous"):
-                lazy = xr.open_mfdataset(
-                    [str(f) for f in files], engine="netcdf4", chunks=None, create_default_indexes=False,
-                    preprocess=prep, parallel=True, combine="by_coords", compat="equals", data_vars="all",
-                    coords="different", join="exact", combine_attrs="drop_conflicts",
-                )
-        except CampaignError:
-            raise
-        except ValueError as exc:  # from combine_by_coords: not a grid, or different probes
-            prep.diagnose()
-            raise RunFileError(
-                f"the {len(files)} run files do not combine into one (amplitude x period_ratio) grid "
-                f"with the same probes: {exc}"
-            ) from exc
-        try:
-            prep.diagnose()
-            with dask.config.set(scheduler=scheduler, num_workers=workers):
-                combined = lazy.compute()
-        finally:
-            lazy.close()
+        batches = [_reduce_batch(files[start:start + batch_files], prep, scheduler, workers, len(files))
+                   for start in range(0, len(files), batch_files)]
+    combined = _grid(batches, prep.seen[0][3], len(files))
     table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
     if out is not None:
         write_wefd(table, out, csv=csv)
