@@ -6,7 +6,8 @@ reduces them in fresh child processes, one per method, and prints the wall time 
 resident memory (``ru_maxrss`` of the child) of each:
 
 * ``dask``: ``campaign.analysis.reduction.reduce_campaign`` with the threads scheduler and
-  ``--workers`` workers (streams: each file's series is read inside its own task);
+  ``--workers`` workers (streams: ``BATCH_FILES`` files opened and computed at a time, each file's
+  series read inside its own task);
 * ``loop``: ``reduce_campaign_loop``, one file after the other in one process, no dask.
 
 The issue's case is the default (500 files of 300 s at 100 samples/s, 5 probes); ``--files``,
