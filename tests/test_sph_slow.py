@@ -88,8 +88,8 @@ def forced_component(t, eta, period, start):
     "resolution, tolerance",
     [
         pytest.param(20, 0.03, marks=pytest.mark.xfail(
-            reason="issue 3 target not reached yet: -3.06 % measured at N = 20 (the free standing wave at "
-                   "N = 40 runs 0.8 % fast, which alone lowers this forced amplitude by ~3 %)", strict=False)),
+            reason="issue 3 target not reached at N = 20: -3.06 % measured (-1.25 % at N = 40, within its 2 %)",
+            strict=False)),
         (40, 0.02),
     ],
 )
