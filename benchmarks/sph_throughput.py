@@ -13,17 +13,18 @@ their combined throughput against one run (how a campaign uses two cores).
     python benchmarks/sph_throughput.py
     python benchmarks/sph_throughput.py --settings reference --resolution 40 --threads 1 --steps 200 --json
 
-Measured on the 2-core shared box (other sessions running; medians of 3 runs of 100 steps from
-rest, solver of 5bcecfb; "cpu/wall" about 0.5 throughout, so a free core would do about twice as
-well): N = 40, 4,560 fluid + 808 ghost particles, 43.5 neighbours, one thread: reference 64,000
-particle-steps/s, 70 wall-s per simulated second at the acoustic dt 1.0e-3 s (133,000 per CPU
-second: 34 s/s); fast 220,000 particle-steps/s, 30 wall-s/sim-s at dt 7.0e-4 s (440,000 per CPU
-second: 15 s/s). After 2 s of the seed scene (--spinup 2) the reference dt falls to 3.3e-4 s,
-set by the dynamic density diffusion bound (nu_delta = (6 R)^2 |D|): 214 wall-s/sim-s; fast
-stays acoustic, 20 wall-s/sim-s. N = 80 (18,320 particles): 107,000 (reference) and 233,000 (fast)
-particle-steps per CPU second. About 780 bytes per particle (reference), so N = 200 (114,000
-particles) holds ~90 MB. Two threads: 2.1x (reference) and 1.2x (fast) the one-thread figure at
-N = 40, on a box too loaded to trust either; --side-by-side measures the two-process alternative.
+Measured on the 2-core box when it was quiet (20:27 UTC, load < 1, cpu/wall 1.0; one run of 100
+steps from rest per line, solver of 5bcecfb): N = 40, 4,560 fluid + 808 ghost particles, 43.5
+neighbours per particle. Reference (RK4): 152,000 particle-steps/s on one thread, 29.4 wall-s per
+simulated second at the acoustic dt 1.0e-3 s; two threads 281,000 (1.85x), two one-thread runs
+side by side 2.00x. Fast (Verlet): 484,000 particle-steps/s, 13.6 wall-s/sim-s at dt 7.0e-4 s; two
+threads 888,000 (1.84x), side by side 1.97x. Under load (other sessions, cpu/wall ~0.5) the same
+figures halve. In motion the reference dt is set by the dynamic density diffusion bound
+(nu_delta = (6 R)^2 |D|): after --spinup 2 of the seed scene it was 3.3e-4 s (214 wall-s/sim-s
+under load, ~100 on a free core); 15 periods of T = 1.5 T1 averaged 5.3e-4 s; fast stays acoustic.
+N = 80 (18,320 particles): 145,000 (reference) and 467,000 (fast) particle-steps/s, but that
+"one-thread" run used 1.8 CPUs, so take it as two threads. About 780 bytes per particle
+(reference): N = 200 (114,000 particles) holds ~90 MB.
 """
 
 from __future__ import annotations
