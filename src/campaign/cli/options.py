@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-__all__ = ["positive_float", "nonnegative_float", "integer_in", "positive_int", "float_range", "format_ratio"]
+__all__ = ["positive_float", "nonnegative_float", "integer_in", "positive_int", "number_list", "float_range", "format_ratio"]
 
 
 def positive_float(text: str) -> float:
@@ -53,6 +53,14 @@ def integer_in(low: int, high: int | None = None, what: str = "an integer"):
 
 positive_int = integer_in(1)
 """An integer >= 1 (counts: cores, workers, steps)."""
+
+
+def number_list(text: str) -> list[float]:
+    """A comma-separated list of numbers (ranges are checked by whoever uses them)."""
+    try:
+        return [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
 
 
 def format_ratio(value: float) -> float:

@@ -19,6 +19,7 @@ from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_conf
 from campaign.errors import InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
 from campaign.cli import COMMANDS
+from campaign.cli.options import number_list
 
 __all__ = ["register", "EXIT_MODEL_FAILED"]
 
@@ -40,13 +41,6 @@ def _integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
-def _numbers(text: str) -> list[float]:
-    try:
-        return [float(p) for p in text.split(",") if p.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
-
-
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "run",
@@ -62,7 +56,7 @@ def register(subparsers) -> None:
     p.add_argument("--tank-height", type=_number, help=f"tank height (m; default {SCENE_DEFAULTS['tank_height']})")
     p.add_argument("--ramp-periods", type=_number, help="start-up ramp of the sway in periods (default 0: abrupt)")
     p.add_argument("--gravity", type=_number, help=f"g (m/s^2; default {SCENE_DEFAULTS['gravity']})")
-    p.add_argument("--probes", type=_numbers, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
+    p.add_argument("--probes", type=number_list, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
     p.add_argument("--periods", type=_number, help=f"duration in forcing periods (default {RUN_DEFAULTS['periods']:g})")
     p.add_argument("--samples-per-period", type=_integer,
                    help=f"probe samples per forcing period (default {RUN_DEFAULTS['samples_per_period']})")
@@ -80,7 +74,7 @@ def register(subparsers) -> None:
                         help="continue from RUN.nc.ckpt, fail without one (default: continue when it matches)")
     resume.add_argument("--restart", dest="resume", action="store_const", const="never",
                         help="ignore any checkpoint and start over")
-    p.add_argument("--snapshots", type=_numbers, default=[], metavar="T1,T2,...",
+    p.add_argument("--snapshots", type=number_list, default=[], metavar="T1,T2,...",
                    help="simulated times (s) of particle snapshots, written to RUN.snap.nc (SPH)")
     p.add_argument("--snapshot-every", type=_number, metavar="SECONDS", help="a particle snapshot every SECONDS (SPH)")
     p.add_argument("--vtk", action="store_true", help="also write the snapshots as VTK (RUN.snap.pvd + .vtu)")

@@ -14,7 +14,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from campaign.cli.options import float_range, nonnegative_float, positive_float, positive_int
+from campaign.cli.options import float_range, nonnegative_float, positive_float, positive_int, number_list
 from campaign.errors import InputError
 from campaign.io import ensure_writable_folder, write_wefd
 from campaign.scene import STANDARD_GRAVITY, Probe, Scene, Tank, default_probes, probe_name
@@ -36,13 +36,6 @@ def _damping(text: str) -> float:
     return value
 
 
-def _positions(text: str) -> list[float]:
-    try:
-        return [float(p) for p in text.split(",") if p.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
-
-
 def register(subparsers) -> None:
     p = subparsers.add_parser("theory", help=COMMANDS["theory"],
                               description=__doc__.split("\n\n")[0])
@@ -59,7 +52,7 @@ def register(subparsers) -> None:
     p.add_argument("--height", "--tank-height", dest="height", type=positive_float, default=1.0,
                    help="tank height H_t (m; default 1.0; roof-impact flag above (H_t - h)/L)")
     p.add_argument("--gravity", type=positive_float, default=STANDARD_GRAVITY, help="g (m/s^2; default 9.81)")
-    p.add_argument("--probes", type=_positions, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
+    p.add_argument("--probes", type=number_list, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
     p.add_argument("--damping", type=_damping, default=0.01,
                    help="modal damping ratio xi of every mode (default 0.01; 0: inviscid)")
     p.add_argument("--modes", type=positive_int,

@@ -36,6 +36,7 @@ __all__ = [
     "scene_from_attrs",
     "settings_from_attrs",
     "write_netcdf",
+    "load_netcdf",
     "read_run",
 ]
 
@@ -225,19 +226,28 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
     return write_atomic(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", encoding=enc))
 
 
+def load_netcdf(path: Path, kind: str) -> xr.Dataset:
+    """Open the netCDF file at ``path`` fully into memory and close it.
+
+    Raises RunFileError naming the ``kind`` of file (e.g. "run file") when it is missing or is
+    not readable netCDF; the schema checks are the caller's.
+    """
+    if not path.is_file():
+        raise RunFileError(f"{kind} {path} does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        raise RunFileError(f"{kind} {path} cannot be read as netCDF: {exc}") from exc
+
+
 def read_run(path: str | Path) -> xr.Dataset:
     """Open a run file (loaded into memory) and check it against the schema.
 
     Raises RunFileError naming the file and what is missing.
     """
     path = Path(path)
-    if not path.is_file():
-        raise RunFileError(f"run file {path} does not exist")
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        raise RunFileError(f"run file {path} cannot be read as netCDF: {exc}") from exc
+    ds = load_netcdf(path, "run file")
     missing = [a for a in REQUIRED_RUN_ATTRS if a not in ds.attrs]
     if missing:
         raise RunFileError(f"run file {path} lacks the attributes {', '.join(missing)}")

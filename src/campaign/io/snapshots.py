@@ -22,7 +22,7 @@ import xarray as xr
 from campaign import __version__
 from campaign.errors import InputError, RunFileError
 from campaign.io.atomic import write_atomic
-from campaign.io.runfile import write_netcdf
+from campaign.io.runfile import load_netcdf, write_netcdf
 
 __all__ = [
     "PARTICLE_FIELDS",
@@ -94,13 +94,7 @@ def write_snapshots(ds: xr.Dataset, path: str | Path) -> Path:
 def read_snapshots(path: str | Path) -> xr.Dataset:
     """Open a snapshot file (loaded); RunFileError if missing or not a snapshot file."""
     path = Path(path)
-    if not path.is_file():
-        raise RunFileError(f"snapshot file {path} does not exist")
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        raise RunFileError(f"snapshot file {path} cannot be read as netCDF: {exc}") from exc
+    ds = load_netcdf(path, "snapshot file")
     missing = [name for name in PARTICLE_FIELDS if name not in ds]
     if missing or "time" not in ds.coords:
         raise RunFileError(f"{path} is not a snapshot file (lacks {', '.join(missing) or 'time'})")

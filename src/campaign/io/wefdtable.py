@@ -19,7 +19,7 @@ import xarray as xr
 from campaign import __version__
 from campaign.errors import RunFileError
 from campaign.io.atomic import write_atomic
-from campaign.io.runfile import write_netcdf
+from campaign.io.runfile import load_netcdf, write_netcdf
 
 __all__ = ["build_wefd_dataset", "write_wefd", "read_wefd", "wefd_to_csv_text"]
 
@@ -98,10 +98,7 @@ def write_wefd(ds: xr.Dataset, path: str | Path, csv: bool = True) -> Path:
 def read_wefd(path: str | Path) -> xr.Dataset:
     """Open a WEFD table (loaded into memory); RunFileError if missing or not a WEFD table."""
     path = Path(path)
-    if not path.is_file():
-        raise RunFileError(f"WEFD table {path} does not exist")
-    with xr.open_dataset(path, engine="netcdf4") as ds:
-        ds = ds.load()
+    ds = load_netcdf(path, "WEFD table")
     for var in ("eta_max_mean", "eta_max_std", "n_maxima"):
         if var not in ds:
             raise RunFileError(f"WEFD table {path} lacks the variable {var!r}")
