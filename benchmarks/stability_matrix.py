@@ -39,7 +39,8 @@ def _line(row: dict) -> str:
     where = f" at t = {row['time']:.4g} s, step {row['step']}, particle {row['particle']}" if row["reason"] else ""
     return (f"{row['case']:>18}: {row['outcome']}{': ' + row['reason'] if row['reason'] else ''}{where}; "
             f"{row['wall_time']:.0f} s wall for {row['time']:.4g} of {row['duration']:.4g} s; "
-            f"particles {row['particles_start']} -> {row['particles_end']} ({row['particles_outside']} outside); "
+            f"particles {row['particles_start']} -> {row['particles_end']} ({row['particles_outside']} outside, "
+            f"{row['wall_reflections']} reflected at a wall); "
             f"max |rho/rho0-1| {num('max_density_deviation', '.3g')}; volume drift {num('volume_drift', '.2e')}; "
             f"energy budget {num('energy_budget_fraction', '.3g')}; still level {num('still_level_drift', '.3g')} dr; "
             f"max y/H {num('max_height_ratio', '.2f')}; dt by {row['dt_limited_by']}")

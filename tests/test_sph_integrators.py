@@ -76,3 +76,28 @@ def test_verlet_is_stable_below_omega_dt_2_and_rk4_below_2p8():
 
     assert amplitude("verlet", 1.95) < 3.0 and amplitude("verlet", 2.05) > 1e3
     assert amplitude("rk4", 2.75) < 3.0 and amplitude("rk4", 2.9) > 1e3
+
+
+@pytest.mark.parametrize("name", sorted(INTEGRATORS))
+def test_mirroring_a_particle_mid_run_mirrors_the_rest_of_its_path(name):
+    """The oscillator is odd in x: a run whose particle 0 is mirrored in x (state and carried
+    rates, integrator.mirror) after 7 steps continues as the exact mirror image of the unmirrored
+    run, which needs the carried rates mirrored too (Verlet's first-same-as-last acceleration)."""
+    system = Oscillator(0.05)
+    start = (np.array([1.0, 0.3]), np.array([0.2, -0.1]), np.array([0.1, 0.4]), np.array([OMEGA, 0.0]),
+             np.array([5.0, 5.0]))
+    plain, mirrored = INTEGRATORS[name](), INTEGRATORS[name]()
+    a = tuple(s.copy() for s in start)
+    b = tuple(s.copy() for s in start)
+    t = 0.0
+    for k in range(20):
+        if k == 7:
+            b[0][0], b[2][0] = -b[0][0], -b[2][0]
+            mirrored.mirror(np.array([1, 0], np.int8))
+        a, dt, _ = plain.step(system, a, t)
+        b, _, _ = mirrored.step(system, b, t)
+        t += dt
+    assert b[0][0] == -a[0][0] and b[2][0] == -a[2][0]
+    assert b[1][0] == a[1][0] and b[3][0] == a[3][0]
+    for k in range(4):
+        assert b[k][1] == a[k][1]

@@ -1,11 +1,11 @@
-"""Neighbour search and mirror ghosts: cell lists against brute force, Verlet reuse, ghost sets and
-the ghost pressure under a lateral body force."""
+"""Neighbour search and mirror ghosts: cell lists against brute force, Verlet reuse, ghost sets,
+the ghost pressure under a lateral body force and the reflection of wall crossings."""
 
 import numpy as np
 import pytest
 
 from campaign.sph.neighbours import NeighbourLists, points_with_ghosts, brute_force_lists, candidate_lists
-from campaign.sph.walls import build_ghosts, fill_extended
+from campaign.sph.walls import build_ghosts, fill_extended, reflect_crossings
 
 L, HT = 1.0, 1.0
 
@@ -74,6 +74,27 @@ def test_ghost_sets_near_walls_and_corners():
     assert per_parent.tolist() == [0, 1, 1, 3, 1, 3]
     corner = parent == 3
     assert sorted(zip(mx[corner].tolist(), my[corner].tolist())) == [(0, 1), (1, 0), (1, 1)]
+
+
+def test_wall_crossings_are_mirrored_back_and_deep_ones_left_for_the_failure_scan():
+    depth = 0.005
+    # inside; through the left, right, bottom and roof; through a corner; too deep beyond the left
+    x = np.array([0.5, -0.001, 1.002, 0.3, 0.7, -0.003, -0.006])
+    y = np.array([0.2, 0.20, 0.30, -0.004, 1.001, -0.002, 0.2])
+    u = np.array([0.1, -0.5, 0.4, 0.2, -0.1, -0.3, -2.0])
+    v = np.array([0.1, 0.2, -0.1, -0.6, 0.7, -0.2, 0.0])
+    x0, y0, u0, v0 = x.copy(), y.copy(), u.copy(), v.copy()
+    flipped = np.full(x.size, -1, np.int8)
+    assert reflect_crossings(x, y, u, v, L, HT, depth, flipped) == 5
+    assert flipped.tolist() == [0, 1, 1, 2, 2, 3, 0]
+    np.testing.assert_array_equal(x, [0.5, 0.001, 2 * L - 1.002, 0.3, 0.7, 0.003, -0.006])
+    np.testing.assert_array_equal(y, [0.2, 0.20, 0.30, 0.004, 2 * HT - 1.001, 0.002, 0.2])
+    sx = np.where(flipped & 1, -1.0, 1.0)
+    sy = np.where(flipped & 2, -1.0, 1.0)
+    np.testing.assert_array_equal(u, sx * u0)  # the normal velocity reverses, the tangential one stays
+    np.testing.assert_array_equal(v, sy * v0)
+    # the reflected particle sits where its ghost was: the extended field is the same
+    assert x[1] == -x0[1] and y[1] == y0[1]
 
 
 @pytest.mark.parametrize("fx", [0.0, 0.7, -1.3])

@@ -134,6 +134,26 @@ def test_particle_leaving_the_tank_fails():
     assert err.value.particle == 3
 
 
+@pytest.mark.parametrize("preset", ["reference", "fast"])
+def test_a_particle_drifting_through_a_wall_is_reflected_and_counted(preset):
+    scene = rest_scene()
+    settings = SPHSettings.preset(preset, resolution=N)
+    state = Simulation(scene, settings, 0.05).get_state()
+    k = int(np.argmin(state["x"] + state["y"]))  # the bottom-left corner particle
+    state["x"][k] = 1e-5
+    state["u"][k] = -0.05  # drifting into the left wall: through it within the first step
+    sim = Simulation.from_state(scene, settings, 0.05, state)
+    sim.advance(0.05)
+    d = sim.diagnostics()
+    assert d["wall_reflections"][-1] >= 1 and d["wall_reflections"][0] == 0
+    p = sim.particles()
+    assert p["x"].min() >= 0.0 and sim.n_fluid == state["x"].size
+    stop = settings.replace(wall_crossing="stop")
+    with pytest.raises(SolverDivergence, match="outside the tank") as err:
+        Simulation.from_state(scene, stop, 0.05, state).advance(0.05)
+    assert err.value.particle == k
+
+
 def test_time_step_floor_fails():
     settings = SPHSettings.preset("fast", resolution=N, cfl_acoustic=0.01, min_dt_ratio=0.5)
     with pytest.raises(SolverDivergence, match="time step") as err:

@@ -172,11 +172,12 @@ CASES: dict[str, StabilityCase] = {
 
 ROW_FIELDS = (
     "case", "description", "resolution", "outcome", "reason", "violated", "time", "duration", "step", "particle",
-    "wall_time", "particles_start", "particles_end", "particles_outside", "max_density_deviation", "volume_drift",
-    "energy_budget_fraction", "still_level_drift", "max_height_ratio", "dt_limited_by",
+    "wall_time", "particles_start", "particles_end", "particles_outside", "wall_reflections", "max_density_deviation",
+    "volume_drift", "energy_budget_fraction", "still_level_drift", "max_height_ratio", "dt_limited_by",
 )
 """Keys of a row: ``time`` where the run ended (s) of its planned ``duration`` (s); ``wall_time``
-(s); ``particles_outside`` at the end; ``still_level_drift`` in dr (NaN for forced cases);
+(s); ``particles_outside`` at the end; ``wall_reflections``: particles mirrored back through a wall
+(sph.walls.reflect_crossings: counted, not a broken bound, since the mirror wall lets them drift); ``still_level_drift`` in dr (NaN for forced cases);
 ``max_height_ratio``: the highest particle seen over the tank height (1: the roof);
 ``dt_limited_by``: the share of the samples at which each time-step bound was active; ``violated``: ";"-joined
 names of the broken bounds (empty when none)."""
@@ -275,6 +276,7 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
         "outcome": outcome, "reason": reason, "violated": "", "time": float(sim.time), "duration": float(duration),
         "step": int(sim.steps if step is None else step), "particle": int(particle), "wall_time": float(wall_time),
         "particles_start": int(particles_start), "particles_end": sim.n_fluid, "particles_outside": outside,
+        "wall_reflections": int(d["wall_reflections"][-1]) if t.size else 0,
         "max_density_deviation": float(np.max(d["max_density_deviation"])) if t.size else math.nan,
         "volume_drift": float(d["volume"][-1] / d["volume"][0] - 1.0) if t.size else math.nan,
         "energy_budget_fraction": energy_budget_fraction(d, float(np.sum(sim.mass)), sim.scene.gravity, m.dr),

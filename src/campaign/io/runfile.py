@@ -74,6 +74,8 @@ DIAGNOSTIC_ATTRS: dict[str, dict[str, str]] = {
                     "units": "1"},
     "neighbour_builds": {"long_name": "neighbour-list builds in the solver process that wrote the sample",
                          "units": "1"},
+    "wall_reflections": {"long_name": "fluid particles mirrored back through a wall since t = 0 (sph wall_crossing)",
+                         "units": "1"},
 }
 """CF attributes of the known diagnostics series (name without the ``diagnostic_`` prefix)."""
 

@@ -64,6 +64,9 @@ class RK4:
     def permute(self, order) -> None:
         """Nothing carries over between RK4 steps."""
 
+    def mirror(self, flipped) -> None:
+        """Nothing carries over between RK4 steps."""
+
 
 class Verlet:
     """Kick-drift-kick Stoermer-Verlet with a first-same-as-last acceleration."""
@@ -104,6 +107,11 @@ class Verlet:
         """Reorder the carried end-of-step rates with the particles (``order``: index permutation)."""
         if self._last is not None:
             self._last = self._last.permuted(order)
+
+    def mirror(self, flipped) -> None:
+        """Mirror the carried rates of particles reflected at a wall (``flipped``: 1 x, 2 y, 3 both)."""
+        if self._last is not None:
+            self._last = self._last.mirrored(flipped)
 
 
 INTEGRATORS = {cls.name: cls for cls in (RK4, Verlet)}

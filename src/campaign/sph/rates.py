@@ -38,6 +38,14 @@ class Rates:
         """The same rates with the particles in ``order`` (an index permutation)."""
         return Rates(**{f.name: getattr(self, f.name)[order] for f in fields(self)})
 
+    def mirrored(self, flipped: np.ndarray) -> "Rates":
+        """The same rates with the x components (dx, du) negated where ``flipped & 1`` and the y
+        components (dy, dv) where ``flipped & 2``: a particle mirrored across a wall."""
+        sx = np.where(flipped & 1, -1.0, 1.0)
+        sy = np.where(flipped & 2, -1.0, 1.0)
+        d = self.as_dict()
+        return Rates(**{**d, "dx": d["dx"] * sx, "du": d["du"] * sx, "dy": d["dy"] * sy, "dv": d["dv"] * sy})
+
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 

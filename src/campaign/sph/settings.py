@@ -27,6 +27,7 @@ __all__ = [
     "STARTUPS",
     "DT_LENGTHS",
     "PROBE_METHODS",
+    "WALL_CROSSINGS",
     "INTEGRATORS",
 ]
 
@@ -68,6 +69,13 @@ PROBE_METHODS = {
     "volume": "column volume sum V_j w1(x_p - x_j): the level of the volume continuity conserves (probes.py)",
 }
 """How a probe reads the surface (sph.probes)."""
+
+WALL_CROSSINGS = {
+    "reflect": "a particle that drifts through a wall (at most dr/2 in one step) is mirrored back, "
+               "swapping it with its ghost, and counted (diagnostic wall_reflections)",
+    "stop": "any particle beyond a wall stops the run (particle outside the tank)",
+}
+"""What a particle crossing a mirror wall does (walls.reflect_crossings)."""
 
 DT_LENGTHS = {
     "support": "time-step bounds written with the kernel support R = 2h (the reference study's form)",
@@ -124,6 +132,9 @@ class SPHSettings:
     startup: a key of STARTUPS. probe_method: a key of PROBE_METHODS. probe_threshold: colour
     level of the free surface and probe_step: vertical sampling step in units of dr (both for
     the threshold method only).
+    wall_crossing: a key of WALL_CROSSINGS. "reflect" (default) mirrors a particle that has drifted
+    through a wall back inside (walls.py says why the mirror wall lets it) and counts it; a particle
+    thrown more than dr/2 beyond a wall in one step still stops the run.
     compressibility_margin: the run fails when 10 max(|u|, sqrt(p/rho0)) exceeds this times c0.
     min_dt_ratio: the run fails when the bound on dt falls below this times h / c0.
     """
@@ -166,6 +177,7 @@ class SPHSettings:
     probe_method: str = "volume"
     probe_threshold: float = 0.5
     probe_step: float = 0.25
+    wall_crossing: str = "reflect"
     compressibility_margin: float = 1.5
     min_dt_ratio: float = 0.05
 
@@ -192,6 +204,7 @@ class SPHSettings:
             "startup": STARTUPS,
             "dt_length": DT_LENGTHS,
             "probe_method": PROBE_METHODS,
+            "wall_crossing": WALL_CROSSINGS,
         }
         for name, registry in choices.items():
             if getattr(self, name) not in registry:

@@ -30,7 +30,7 @@ from campaign.sph.state import ParticleState, lattice
 from campaign.sph.sweeps import MODE_ALL, evaluate
 from campaign.sph.terms.forcing import BodyForce
 from campaign.sph.timestep import TimeStepBound, time_step_bound
-from campaign.sph.walls import fill_extended
+from campaign.sph.walls import REFLECT_DEPTH, fill_extended, reflect_crossings
 
 __all__ = ["Simulation", "simulate", "SPHResult"]
 
@@ -44,12 +44,13 @@ DIAGNOSTICS = (
     "time", "dt", "dt_acoustic", "dt_force", "dt_viscous", "dt_diffusion", "max_density_deviation", "max_speed",
     "kinetic_energy", "potential_energy", "compressible_energy", "frame_work", "volume",
     "free_surface_particles", "ghost_particles",
-    "neighbours_per_particle", "evaluations", "neighbour_builds",
+    "neighbours_per_particle", "evaluations", "neighbour_builds", "wall_reflections",
 )
 """Keys of ``Simulation.diagnostics()``, sampled with the probes. Energies in J per metre of
 breadth, tank frame: kinetic sum m u^2/2, potential sum m g y, compressible
 sum m c0^2 (ln(rho/rho0) + rho0/rho - 1), and the work of the frame force int sum m u_x f_x dt
-(midpoint rule per step); E_k + E_p + E_c - W_frame then shows the numerical dissipation."""
+(midpoint rule per step); E_k + E_p + E_c - W_frame then shows the numerical dissipation.
+``wall_reflections``: particles mirrored back through a wall since t = 0 (settings.wall_crossing)."""
 
 
 class _System:
@@ -134,6 +135,8 @@ class Simulation:
         self.integrator = INTEGRATORS[settings.integrator]()
         self._last_dt = 0.0
         self._work = 0.0
+        self._reflections = 0
+        self._flipped = np.zeros(st.x.size, np.int8)
         self._sample()
 
     # ----------------------------------------------------------------- public API
@@ -175,6 +178,8 @@ class Simulation:
         new, dt, _ = self.integrator.step(self._system, self._state, self.time)
         fx, _ = self.force(self.time + 0.5 * dt)
         self._work += dt * fx * float(np.dot(self.mass, 0.5 * (u_old + new[2])))
+        if self.settings.wall_crossing == "reflect":
+            self._reflect(new)
         landed = dt == self._system.cap
         self._state = new
         self.time = target if landed else self.time + dt
@@ -212,7 +217,7 @@ class Simulation:
         t, eta = self.series()
         state = {
             "format": STATE_FORMAT, "time": self.time, "steps": self.steps, "n_out": self._n_out,
-            "last_dt": self._last_dt, "frame_work": self._work,
+            "last_dt": self._last_dt, "frame_work": self._work, "wall_reflections": self._reflections,
             "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
             "x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "mass": self.mass.copy(),
             "ids": self._ids.copy(),
@@ -240,6 +245,7 @@ class Simulation:
         sim._n_out = int(state["n_out"])
         sim._last_dt = float(state["last_dt"])
         sim._work = float(state["frame_work"])
+        sim._reflections = int(state["wall_reflections"])
         eta = np.asarray(state["series_eta"])
         sim._series_t = [float(v) for v in state["series_time"]]
         sim._series_eta = [eta[:, k].copy() for k in range(eta.shape[1])]
@@ -252,6 +258,16 @@ class Simulation:
         return sim
 
     # ----------------------------------------------------------------- internals
+    def _reflect(self, state) -> None:
+        """Mirror the particles that drifted through a wall back inside (walls.reflect_crossings),
+        with the rates the integrator carries over."""
+        x, y, u, v, _ = state
+        m = self.model
+        count = reflect_crossings(x, y, u, v, m.length, m.height, REFLECT_DEPTH * m.dr, self._flipped)
+        if count:
+            self._reflections += count
+            self.integrator.mirror(self._flipped)
+
     def _in_lattice_order(self, values: np.ndarray) -> np.ndarray:
         """A copy of per-particle ``values`` (memory order) in lattice order."""
         out = np.empty_like(values)
@@ -327,6 +343,7 @@ class Simulation:
             "ghost_particles": nl.n_ghosts,
             "neighbours_per_particle": nl.n_candidates / max(self.n_fluid, 1),
             "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
+            "wall_reflections": self._reflections,
         }
         for k in DIAGNOSTICS:
             self._diag[k].append(values[k])

@@ -9,6 +9,15 @@ for divergence, diffusion, shifting and free-surface detection; no-slip velocity
 and the velocity gradient; pressure corrected by the body force (terms.forcing.ghost_pressure),
 density from the equation of state, the parent's mass. The ghost set is rebuilt with the neighbour
 lists (a Verlet skin is added to ``reach``).
+
+Wall crossings (``reflect_crossings``): the mirror wall is a symmetry line of the extended field,
+and nothing but the pressure of a particle's own ghost holds the particle inside. That pair's
+Wendland gradient peaks at the lattice distance (2 x dr/2 = h/2) and vanishes as the particle
+reaches the wall, so a particle pushed at a wall by its fluid neighbours (a run-up tip, the
+contact line) can drift through it at 0.05-0.1 m/s with p > 0 (A/L = 0.05, T/T1 = 0.5 at N = 10;
+A/L = 0.01, T/T1 = 0.55 at N = 20 without vicinity shifting). Reflecting its position and its
+normal velocity swaps the particle with its ghost: the same extended field, mass and kinetic
+energy kept (sph-method.md's "reflect and flag").
 """
 
 from __future__ import annotations
@@ -18,7 +27,11 @@ from numba import njit
 
 from campaign.sph.terms.forcing import ghost_density
 
-__all__ = ["build_ghosts", "ghost_position", "fill_extended"]
+__all__ = ["build_ghosts", "ghost_position", "fill_extended", "reflect_crossings", "REFLECT_DEPTH"]
+
+REFLECT_DEPTH = 0.5
+"""Deepest crossing (units of dr) that is reflected; a particle farther beyond a wall after one step
+has not drifted through it but been thrown (a blown-up run), and stops the run as outside the tank."""
 
 
 @njit(cache=True)
@@ -111,3 +124,34 @@ def fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy,
         RHO[g] = rg
         P[g] = c2 * (rg - rho0)
         VOL[g] = VOL[i]
+
+
+@njit(cache=True)
+def reflect_crossings(x, y, u, v, length, height, depth, flipped):
+    """Mirror back, in place, every particle beyond a wall by at most ``depth`` (m): its position
+    and its velocity normal to that wall (m/s). ``flipped`` (int8, per particle) gets 1 where x was
+    mirrored, 2 where y was, 3 for both; returns the number of reflections. Particles deeper than
+    ``depth`` are left where they are (the failure scan reports them)."""
+    count = 0
+    for i in range(x.size):
+        f = 0
+        if -depth <= x[i] < 0.0:
+            x[i] = -x[i]
+            u[i] = -u[i]
+            f |= 1
+        elif length < x[i] <= length + depth:
+            x[i] = 2.0 * length - x[i]
+            u[i] = -u[i]
+            f |= 1
+        if -depth <= y[i] < 0.0:
+            y[i] = -y[i]
+            v[i] = -v[i]
+            f |= 2
+        elif height < y[i] <= height + depth:
+            y[i] = 2.0 * height - y[i]
+            v[i] = -v[i]
+            f |= 2
+        flipped[i] = f
+        if f:
+            count += 1
+    return count
