@@ -191,15 +191,11 @@ def test_default_campaign_has_no_stability_jobs(tmp_path):
 
 # ----------------------------------------------------------------- the rest of the matrix (slow)
 FAST = {"c0-far-below"}
-SHIFTING_DRIFT = ("particle shifting (sun2019) restacks the two top rows of still water and raises the particles' mean "
-                  "height (0.09 dr in 10 s at N = 10): measured (solver of 9d97c93, column probe) an energy gain of "
-                  "{gain} of the energy scale (bound 0.05) and a level drift of {level} dr (bound 0.1); with shifting "
-                  "off (still-noshift) both stay within their bounds")
 KNOWN_VIOLATIONS = {
-    "still-300s": SHIFTING_DRIFT.format(level=0.022, gain=0.89),
-    "cfl-acoustic-0.6": SHIFTING_DRIFT.format(level=0.120, gain=0.68),
-    "A0.05-T1.6": "energy budget gains 0.49 of its scale over 8 periods at N = 10 (bound 0.05): the potential "
-                  "energy rises with shifting on (solver of 9d97c93)",
+    "still-300s": "particle shifting (sun2019) in the bulk of still water raises the particles' mean height "
+                  "(restacking the rows under the surface): measured (solver of 7039f82, vicinity_shifting none, "
+                  "column probe) an energy gain of 0.82 of the energy scale (bound 0.05) and a level drift of 0.022 "
+                  "dr (bound 0.1); with shifting off (still-noshift) both stay within their bounds",
 }
 """Cases that break a stated bound with the current solver (issue 7 findings): strict xfail, so a
 fixed solver turns them into failures that ask for this list to shrink."""

@@ -136,17 +136,7 @@ def linear_eta5(period, first_period, n_modes=201):
     return abs(float(B @ mode_shapes(n_modes, [0.05], 1.0)[0]))
 
 
-DISPERSION = ("the model's first natural period is short (T1 = {t1} s at N = {n}, {dt1}), and that alone lowers "
-              "linear eta5 by {drop}: measured {col} with the column probe (sph.probes), {vol} from the left half's "
-              "volume, {mass} from its mass (no probe at all); the colour-threshold probe read {thr} (solver of 9d97c93)")
-
-
-@pytest.mark.parametrize("resolution, tolerance", [
-    pytest.param(20, 0.03, marks=pytest.mark.xfail(strict=True, reason=DISPERSION.format(
-        t1=1.2447, n=20, dt1="-1.6 %", drop="5.2 %", col="-7.4 %", vol="-7.0 %", mass="-6.3 %", thr="-2.8 %"))),
-    pytest.param(40, 0.02, marks=pytest.mark.xfail(strict=True, reason=DISPERSION.format(
-        t1=1.2546, n=40, dt1="-0.8 %", drop="2.6 %", col="-3.0 %", vol="-3.7 %", mass="-3.0 %", thr="-1.2 %"))),
-])
+@pytest.mark.parametrize("resolution, tolerance", [(20, 0.03), (40, 0.02)])
 def test_forced_sway_against_linear_theory(resolution, tolerance):
     """Issue 3: the forced amplitude of eta5 within 3 % (N = 20) and 2 % (N = 40) of 0.0086785."""
     forced, t1_model, _ = forced_sway(resolution)

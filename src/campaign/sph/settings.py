@@ -114,13 +114,12 @@ class SPHSettings:
     quasi_lagrangian: keep the shifting (ALE) terms in continuity and momentum.
     free_surface_projection: apply the free-surface rule to the shifting (sph-method.md 5.2), and
     surface_shifting: which rule (a key of SURFACE_SHIFTING) in the band lambda <= 0.75 or flagged.
-    vicinity_shifting: a key of VICINITY_SHIFTING (with free_surface_projection). Measured at
-    N = 10 (README, "Shifting at the free surface"): "none" takes most of the dispersion error
-    out (first period -2.1 % -> -0.1 %, forced eta5 at T = 1.5 T1 -8.5 % -> -2.5 %; -1.9 % at
-    N = 20 and -0.4 % at N = 40, against -7.4 % and -3.0 % with "full") and the
-    energy gain at A/L = 0.05, T/T1 = 1.6, but A/L = 0.05 at T = T1 loses a particle through a
-    wall at 4.5 s ("tangential": at 3.6 s); so "full" stays the default until the violent cases
-    are understood.
+    vicinity_shifting: a key of VICINITY_SHIFTING (with free_surface_projection). "none" (default)
+    takes the dispersion error out (README, "Shifting at the free surface"): at T = 1.5 T1,
+    A/L = 0.01 the first period -2.1 % -> -0.1 % at N = 10 and forced eta5 -8.5 % -> -2.5 %,
+    -7.4 % -> -1.7 % at N = 20, -3.0 % -> -0.4 % at N = 40, against "full" (Sun 2019 as written).
+    Without the vicinity's shift, contact-line particles drift through the side walls: the
+    default wall_crossing "reflect" is what makes it usable.
     cfl_acoustic / cfl_force / cfl_viscous / cfl_diffusion with dt_length:
     dt = min(Ca l/c0, Cf sqrt(l/|a|), Cv l^2/nu, Cd l^2/nu_delta), nu the momentum diffusivity
     (nu + nu_T: the reference study's viscous bound) and nu_delta the density diffusivity
@@ -165,7 +164,7 @@ class SPHSettings:
     quasi_lagrangian: bool = True
     free_surface_projection: bool = True
     surface_shifting: str = "tangential"
-    vicinity_shifting: str = "full"
+    vicinity_shifting: str = "none"
     cfl_acoustic: float = 0.6
     cfl_force: float = 0.3
     cfl_viscous: float = 0.031
