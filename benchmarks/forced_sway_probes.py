@@ -23,8 +23,8 @@ import numpy as np
 
 from campaign.scene import Scene
 from campaign.sph import Simulation, SPHSettings
-from campaign.theory.coefficients import forcing_coefficients, mode_shapes, natural_frequencies
-from campaign.theory.linear import natural_period, steady_amplitudes
+from campaign.theory.coefficients import mode_shapes
+from campaign.theory.linear import linear_modal_amplitudes, natural_period
 
 MODES = 201
 
@@ -68,9 +68,7 @@ def forced(t, y, w, w1):
 def linear(period, first_period):
     """Linear steady amplitudes (eta5 in m, left-half volume in m^2) with the first mode's period
     set to ``first_period`` (s), for A = 0.01 m in the 1 m tank."""
-    sigma = natural_frequencies(MODES, 1.0, 0.35, 9.81).copy()
-    sigma[0] = 2 * math.pi / first_period
-    B = steady_amplitudes(0.01, 2 * math.pi / period, sigma, forcing_coefficients(MODES, 1.0, 0.35)).real
+    B = linear_modal_amplitudes(1.0, 0.35, 9.81, 0.01, period, n_modes=MODES, first_period=first_period)[0].real
     n = np.arange(1, MODES + 1)
     return abs(float(B @ mode_shapes(MODES, [0.05], 1.0)[0])), abs(float(np.sum(B * np.sin(n * np.pi / 2) / (n * np.pi))))
 

@@ -10,8 +10,7 @@ import pytest
 
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
-from campaign.theory.coefficients import forcing_coefficients, mode_shapes, natural_frequencies
-from campaign.theory.linear import steady_amplitudes
+from campaign.theory.linear import linear_eta_max
 
 pytestmark = pytest.mark.slow
 
@@ -127,13 +126,10 @@ def forced_sway(resolution):
     return _FORCED_RUNS[resolution]
 
 
-def linear_eta5(period, first_period, n_modes=201):
+def linear_eta5(period, first_period):
     """Steady linear eta5 (m, L = 1 m) at forcing ``period`` (s) with the first mode's natural
-    period set to ``first_period`` (s) and the higher modes at theory's."""
-    sigma = natural_frequencies(n_modes, 1.0, 0.35, G).copy()
-    sigma[0] = 2 * math.pi / first_period
-    B = steady_amplitudes(0.01, 2 * math.pi / period, sigma, forcing_coefficients(n_modes, 1.0, 0.35)).real
-    return abs(float(B @ mode_shapes(n_modes, [0.05], 1.0)[0]))
+    period set to ``first_period`` (s)."""
+    return float(linear_eta_max(1.0, 0.35, G, 0.01, period, [0.05], first_period=first_period)[0, 0])
 
 
 @pytest.mark.parametrize("resolution, tolerance", [(20, 0.03), (40, 0.02)])

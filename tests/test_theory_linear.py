@@ -8,7 +8,14 @@ from scipy.integrate import solve_ivp
 
 from campaign.errors import InputError
 from campaign.scene import Probe, Scene, Tank
-from campaign.theory.linear import linear_eta_max, linear_series, natural_period, natural_periods
+from campaign.theory.coefficients import forcing_coefficients
+from campaign.theory.linear import (
+    linear_eta_max,
+    linear_modal_amplitudes,
+    linear_series,
+    natural_period,
+    natural_periods,
+)
 
 PROBES = (0.01, 0.05, 0.5, 0.95, 0.99)
 
@@ -110,6 +117,22 @@ def test_damped_transient_decays_to_steady():
     rest = linear_series(scene, t, damping=0.02, start="rest", n_modes=21)
     steady = linear_series(scene, t, damping=0.02, start="steady", n_modes=21)
     assert np.abs(rest - steady).max() < 1e-6 * np.abs(steady).max() + 1e-12
+
+
+def test_a_detuned_first_mode_changes_only_the_first_modal_amplitude():
+    """first_period (an SPH model's own first period) replaces sigma_1 alone: B_1 follows the
+    single-mode closed form P_1 A w^2 / (w^2 - sigma_1'^2), the other modes stay theory's."""
+    period, t1 = 1.5 * natural_period(1), 0.98 * natural_period(1)
+    nominal = linear_modal_amplitudes(1.0, 0.35, 9.81, 0.01, period)[0]
+    detuned = linear_modal_amplitudes(1.0, 0.35, 9.81, 0.01, period, first_period=t1)[0]
+    w, s1 = 2 * math.pi / period, 2 * math.pi / t1
+    assert detuned[0].real == pytest.approx(forcing_coefficients(1, 1.0, 0.35)[0] * 0.01 * w**2 / (w**2 - s1**2),
+                                            rel=1e-12)
+    np.testing.assert_array_equal(detuned[1:], nominal[1:])
+    same = linear_eta_max(1.0, 0.35, 9.81, 0.01, period, [0.05], first_period=natural_period(1))
+    np.testing.assert_allclose(same, linear_eta_max(1.0, 0.35, 9.81, 0.01, period, [0.05]), rtol=1e-12)
+    with pytest.raises(InputError, match="first_period"):
+        linear_modal_amplitudes(1.0, 0.35, 9.81, 0.01, period, first_period=-1.0)
 
 
 def test_bad_arguments_are_named():

@@ -31,6 +31,7 @@ __all__ = [
     "STARTS",
     "natural_period",
     "natural_periods",
+    "linear_modal_amplitudes",
     "steady_amplitudes",
     "linear_eta_max",
     "linear_series",
@@ -79,17 +80,34 @@ def steady_amplitudes(amplitude: float, omega, sigma: np.ndarray, P: np.ndarray,
         return P * amplitude * w**2 / (w**2 - sigma**2 - 2j * damping * sigma * w)
 
 
-def linear_eta_max(length: float, depth: float, gravity: float, amplitude_ratio: float, periods,
-                   probe_x, damping: float = 0.0, n_modes: int = LINEAR_MODES) -> np.ndarray:
-    """Steady linear WEFD: eta_max(s) = |sum_n B_n cos(k_n s)| / L, shape (n_periods, n_probes).
+def linear_modal_amplitudes(length: float, depth: float, gravity: float, amplitude_ratio: float, periods,
+                            damping: float = 0.0, n_modes: int = LINEAR_MODES,
+                            first_period: float | None = None) -> np.ndarray:
+    """Complex steady modal amplitudes B_n (m), shape (n_periods, n_modes), at forcing ``periods`` (s).
 
-    ``periods`` are forcing periods T (s), ``amplitude_ratio`` is A/L; eta_max_std is 0.
+    ``first_period`` (s) replaces the first mode's natural period: linear theory for a discrete
+    model whose first mode is detuned (an SPH run's dispersion error), the higher modes as theory's.
     """
     damping = check_damping(damping)
-    sigma = natural_frequencies(n_modes, length, depth, gravity)
+    sigma = natural_frequencies(n_modes, length, depth, gravity).copy()
+    if first_period is not None:
+        if not (isinstance(first_period, (int, float)) and 0 < first_period < math.inf):
+            raise InputError("first_period", first_period, "a finite period in s > 0, or None")
+        sigma[0] = 2.0 * math.pi / first_period
     P = forcing_coefficients(n_modes, length, depth)
     omega = 2.0 * math.pi / np.atleast_1d(np.asarray(periods, dtype=float))
-    B = steady_amplitudes(amplitude_ratio * length, omega, sigma, P, damping)
+    return steady_amplitudes(amplitude_ratio * length, omega, sigma, P, damping)
+
+
+def linear_eta_max(length: float, depth: float, gravity: float, amplitude_ratio: float, periods,
+                   probe_x, damping: float = 0.0, n_modes: int = LINEAR_MODES,
+                   first_period: float | None = None) -> np.ndarray:
+    """Steady linear WEFD: eta_max(s) = |sum_n B_n cos(k_n s)| / L, shape (n_periods, n_probes).
+
+    ``periods`` are forcing periods T (s), ``amplitude_ratio`` is A/L; eta_max_std is 0;
+    ``first_period`` as in linear_modal_amplitudes.
+    """
+    B = linear_modal_amplitudes(length, depth, gravity, amplitude_ratio, periods, damping, n_modes, first_period)
     shapes = mode_shapes(n_modes, probe_x, length)
     with np.errstate(invalid="ignore"):
         return np.abs(B @ shapes.T) / length
