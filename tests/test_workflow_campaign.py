@@ -155,6 +155,9 @@ def test_kill_and_resume_gives_the_same_tables(tmp_path):
     done_before = _completed_runs(killed)
     assert 1 <= len(done_before) < 6 and list(sph_runs.glob("*.nc.ckpt")), "the kill should land mid-campaign"
     assert any((killed / ".snakemake/locks").iterdir())  # Snakemake's lock, left stale
+    gone = time.monotonic() + 30  # SIGKILL is delivered asynchronously: on a loaded box a killed job
+    while campaign_processes(killed) and time.monotonic() < gone:  # can take a moment to exit
+        time.sleep(0.1)
     assert not campaign_processes(killed)
     resumed = subprocess.run(_sweep_command(killed, configfile=configfile), capture_output=True, text=True, timeout=900)
     assert resumed.returncode == 0, resumed.stderr[-4000:]
