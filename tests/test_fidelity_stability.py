@@ -192,10 +192,11 @@ def test_default_campaign_has_no_stability_jobs(tmp_path):
 # ----------------------------------------------------------------- the rest of the matrix (slow)
 FAST = {"c0-far-below"}
 KNOWN_VIOLATIONS = {
-    "still-300s": "particle shifting (sun2019) in the bulk of still water raises the particles' mean height "
-                  "(restacking the rows under the surface): measured (solver of 7039f82, vicinity_shifting none, "
-                  "column probe) an energy gain of 0.82 of the energy scale (bound 0.05) and a level drift of 0.022 "
-                  "dr (bound 0.1); with shifting off (still-noshift) both stay within their bounds",
+    "still-300s": "particle shifting (sun2019) drives a slow circulation in still water (1.4 cm/s at N = 10) and "
+                  "the particles' mean height rises steadily (+0.08 dr in 300 s) with their densities unchanged: "
+                  "measured (solver of 2ba41ee, vicinity_shifting none, column probe) an energy gain of 0.82 of "
+                  "the energy scale (bound 0.05) and a level drift of 0.022 dr (bound 0.1); with shifting off "
+                  "(still-noshift) both stay within their bounds",
 }
 """Cases that break a stated bound with the current solver (issue 7 findings): strict xfail, so a
 fixed solver turns them into failures that ask for this list to shrink."""
