@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 from campaign.analysis.wefd import maxima_statistics
+from campaign.cli.options import float_range
 from campaign.errors import SolverDivergence
 from campaign.fidelity import DEFAULT_THRESHOLDS
 from campaign.fidelity.campaign import grid_choice
@@ -67,22 +68,17 @@ def _sph_point(job):
     return _eta5(res.time, res.eta, scene, transient), time.process_time() - start, ""
 
 
-def _ratios(text):
-    lo, hi, step = (float(v) for v in text.split(":"))
-    return [float(r) for r in np.round(np.arange(lo, hi + 0.5 * step, step), 10)]
-
-
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--resolution", type=int, default=10)
     p.add_argument("--amplitudes", type=float, nargs="+", default=[0.01, 0.03])
-    p.add_argument("--ratios", default="0.5:1.6:0.1", help="T/T1 as lo:hi:step")
+    p.add_argument("--ratios", type=float_range, default="0.5:1.6:0.1", help="T/T1 as start:stop:step or a list")
     p.add_argument("--periods", type=float, default=30.0)
     p.add_argument("--transient", type=float, default=15.0)
     p.add_argument("--jobs", type=int, default=2)
     args = p.parse_args()
     logging.basicConfig(level=logging.ERROR)
-    points = [(a, r) for a in args.amplitudes for r in _ratios(args.ratios)]
+    points = [(a, r) for a in args.amplitudes for r in args.ratios]
     scenes = [Scene.from_ratios(a, r) for a, r in points]
     xi = DEFAULT_THRESHOLDS.damping
     modal_settings = ModalSettings(damping=xi)
@@ -114,8 +110,8 @@ def main() -> None:
         rows.append((a, r, choice.level + (" (fallback)" if choice.fallback else ""), e_sph, e_auto, e_modal,
                      c_sph, c_auto, failed))
 
-    print(f"grid: A/L {args.amplitudes} x T/T1 {args.ratios} ({len(points)} points), SPH reference N = "
-          f"{args.resolution}, {args.periods:g} periods, eta5 maxima after {args.transient:g}; damping {xi:g}; "
+    print(f"grid: A/L {args.amplitudes} x T/T1 {args.ratios[0]:g} ... {args.ratios[-1]:g} ({len(points)} points), "
+          f"SPH reference N = {args.resolution}, {args.periods:g} periods, eta5 maxima after {args.transient:g}; damping {xi:g}; "
           f"SPH wall {sph_wall:.0f} s on {args.jobs} processes")
     print(f"{'A/L':>5} {'T/T1':>5} {'auto level':>16} {'eta5 SPH':>9} {'auto':>9} {'modal':>9} "
           f"{'auto/SPH-1':>10} {'modal/SPH-1':>11} {'CPU SPH':>8} {'auto':>7}")

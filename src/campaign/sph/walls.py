@@ -126,6 +126,17 @@ def fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy,
         VOL[g] = VOL[i]
 
 
+@njit(cache=True, inline="always")
+def _mirror_back(pos, vel, wall_end, depth):
+    """(pos, vel, mirrored?) of one coordinate against the walls at 0 and ``wall_end`` (m): a
+    position beyond a wall by at most ``depth`` is mirrored inside and its velocity reversed."""
+    if -depth <= pos < 0.0:
+        return -pos, -vel, True
+    if wall_end < pos <= wall_end + depth:
+        return 2.0 * wall_end - pos, -vel, True
+    return pos, vel, False
+
+
 @njit(cache=True)
 def reflect_crossings(x, y, u, v, length, height, depth, flipped):
     """Mirror back, in place, every particle beyond a wall by at most ``depth`` (m): its position
@@ -134,24 +145,9 @@ def reflect_crossings(x, y, u, v, length, height, depth, flipped):
     ``depth`` are left where they are (the failure scan reports them)."""
     count = 0
     for i in range(x.size):
-        f = 0
-        if -depth <= x[i] < 0.0:
-            x[i] = -x[i]
-            u[i] = -u[i]
-            f |= 1
-        elif length < x[i] <= length + depth:
-            x[i] = 2.0 * length - x[i]
-            u[i] = -u[i]
-            f |= 1
-        if -depth <= y[i] < 0.0:
-            y[i] = -y[i]
-            v[i] = -v[i]
-            f |= 2
-        elif height < y[i] <= height + depth:
-            y[i] = 2.0 * height - y[i]
-            v[i] = -v[i]
-            f |= 2
-        flipped[i] = f
-        if f:
+        x[i], u[i], fx = _mirror_back(x[i], u[i], length, depth)
+        y[i], v[i], fy = _mirror_back(y[i], v[i], height, depth)
+        flipped[i] = (1 if fx else 0) | (2 if fy else 0)
+        if fx or fy:
             count += 1
     return count
