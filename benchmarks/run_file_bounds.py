@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from campaign.fidelity.stability import (BOUNDS, bound_violations, energy_budget, energy_budget_fraction,
-                                        still_level_drift)
+from campaign.analysis.bounds import (BOUNDS, bound_violations, energy_budget, energy_budget_fraction,
+                                     still_level_drift)
 from campaign.io.runfile import read_diagnostics, read_run, scene_from_attrs, settings_from_attrs
 from campaign.sph import Simulation, SPHSettings
 

@@ -6,7 +6,7 @@ the probe level (mean of the probes, change from t = 0, in dr), the volume sum m
 change), the particles' mass-mean height (change, in dr: M g times it is the potential-energy
 gain), the number of particles in the top band (the highest dr of the still column) against the
 start, the kinetic energy (J/m) and the energy budget's change over its scale (the stability
-matrix's measure: stability.energy_budget_fraction, bound +0.05). At the end, per initial row (0 = bottom): mean vertical
+matrix's measure: analysis.bounds.energy_budget_fraction, bound +0.05). At the end, per initial row (0 = bottom): mean vertical
 displacement (dr) and mean rho/rho0 - 1. Nothing is asserted.
 
 A lift of the mass-mean height with the probe level and the volume unchanged means the particles'
@@ -34,7 +34,8 @@ import time
 import numpy as np
 
 from campaign.cli.options import json_object
-from campaign.fidelity.stability import CASES, SAMPLES_PER_PERIOD, energy_budget_fraction
+from campaign.analysis.bounds import energy_budget_fraction
+from campaign.fidelity.stability import CASES, SAMPLES_PER_PERIOD
 from campaign.sph import Simulation, SPHSettings
 
 REPORT_TIMES = (1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 100.0, 200.0, 300.0)

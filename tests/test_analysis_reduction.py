@@ -107,3 +107,28 @@ def test_dask_reduction_in_batches_equals_the_loop(campaign):
         reduce_campaign([*files, files[0]], transient_periods=TRANSIENT, batch_files=7)
     with pytest.raises(InputError, match="batch_files"):
         reduce_campaign([campaign], batch_files=0)
+
+
+def test_sph_points_carry_the_bounds_their_runs_broke(tmp_path, caplog):
+    """Every SPH run file records the stability bounds it broke (campaign.analysis.bounds); the table
+    keeps the numbers and flags the point. Theory points have none to record; an SPH file from before
+    the record says it was not checked."""
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    broken = {(0.01, 0.6): "none", (0.01, 0.7): "energy_budget_fraction", (0.02, 0.6): None, (0.02, 0.7): "theory"}
+    for k, ((a, r), flag) in enumerate(broken.items()):
+        scene = Scene.from_ratios(a, r)
+        t, eta = _series(k, k, scene)
+        model = "linear" if flag == "theory" else "sph"
+        extra = {"bounds_broken": flag} if flag not in (None, "theory") else {}
+        write_netcdf(build_run_dataset(scene, model, t, eta, extra_attrs=extra), runs / f"run_{k}.nc")
+    out = tmp_path / "wefd.nc"
+    with caplog.at_level("WARNING", logger="campaign.analysis.reduction"):
+        table = reduce_campaign([runs], out, transient_periods=TRANSIENT)
+    assert table["bounds_broken"].values.tolist() == [["none", "energy_budget_fraction"], ["not checked", ""]]
+    assert np.all(np.isfinite(table["eta_max_mean"].values))  # flagged, not dropped
+    assert "1 of 4 runs broke a stated stability bound" in caplog.text
+    xr.testing.assert_identical(reduce_campaign_loop([runs], transient_periods=TRANSIENT), table)
+    assert read_wefd(out)["bounds_broken"].values.tolist() == table["bounds_broken"].values.tolist()
+    csv = out.with_suffix(".csv").read_text().splitlines()
+    assert csv[0].endswith(",bounds_broken") and sum(line.endswith(",energy_budget_fraction") for line in csv) == 5

@@ -44,6 +44,8 @@ def test_table_errors_and_costs():
     f = lambda n, ratio: (0.1 if ratio < 1.2 else 0.01) * (1 + 3.0 / n**2)  # noqa: E731
     tables = {f"n{n}_a01": _table([f(n, 1.044), f(n, 1.5)]) for n in (10, 20, 40)}
     tables["verlet_a01"] = _table([0.11, 0.0101])
+    tables["verlet_a01"]["bounds_broken"] = (("amplitude", "period_ratio"),
+                                             np.array([["none", "energy_budget_fraction"]], dtype=object))
     costs = {("n20_a01", 0.01, 1.044): (7.7, 120.0, 3.2e6), ("n10_a01", 0.01, 1.5): (1.2, 90.0)}
     ds = convergence_table(tables, costs)
     rows = {(str(g), float(r)): i for i, (g, r) in enumerate(zip(ds["region"].values, ds["period_ratio"].values))}
@@ -54,6 +56,7 @@ def test_table_errors_and_costs():
     v = rows[("verlet_a01", 1.5)]
     assert float(ds["error_richardson"][v]) == pytest.approx(0.0101 / 0.01 - 1, rel=1e-9)
     assert int(ds["resolution"][v]) == -1
+    assert ds["bounds_broken"].values[v] == "energy_budget_fraction" and ds["bounds_broken"].values[i] == ""
     assert float(ds["cost"][rows[("n20_a01", 1.044)]]) == 7.7 and math.isnan(float(ds["cost"][i]))
     assert float(ds["work"][rows[("n20_a01", 1.044)]]) == 3.2e6
     assert float(ds["cost"][rows[("n10_a01", 1.5)]]) == 1.2 and math.isnan(float(ds["work"][rows[("n10_a01", 1.5)]]))

@@ -1,4 +1,4 @@
-"""Stability at the extremes (issue 7): the bounds and row logic on synthetic inputs, the cheapest
+"""Stability at the extremes (issue 7): the row logic on synthetic inputs, the cheapest
 cases at N = 10 (one stable, one that must stop with a named reason, the wall-time guard), the
 workflow target, and every other case of the matrix as a slow test."""
 
@@ -13,83 +13,14 @@ import pytest
 import yaml
 
 from campaign.errors import InputError
-from campaign.fidelity.stability import (
-    BOUNDS,
-    CASES,
-    ENERGY_GAIN_BOUND,
-    ROW_FIELDS,
-    STILL_LEVEL_BOUND,
-    bound_violations,
-    case_names,
-    energy_budget_fraction,
-    run_case,
-    stability_table,
-    still_level_drift,
-)
+from campaign.analysis.bounds import STILL_LEVEL_BOUND
+from campaign.fidelity.stability import CASES, ROW_FIELDS, case_names, run_case, stability_table
 from campaign.sph import SPHSettings
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-# ----------------------------------------------------------------- bounds and rows, synthetic
-def _diagnostics(ek, ep, ec, work):
-    return {"kinetic_energy": np.asarray(ek, float), "potential_energy": np.asarray(ep, float),
-            "compressible_energy": np.asarray(ec, float), "frame_work": np.asarray(work, float)}
-
-
-def test_energy_budget_fraction_is_zero_for_an_exchange_and_the_dissipated_share_otherwise():
-    t = np.linspace(0.0, 10.0, 201)
-    ek = 5.0 * np.sin(t) ** 2
-    ep = 100.0 + 5.0 * np.cos(t) ** 2
-    ec = np.full_like(t, 2.0)
-    assert energy_budget_fraction(_diagnostics(ek, ep, ec, 0 * t), 1.0, 9.81, 1e-3) == pytest.approx(0.0, abs=1e-12)
-    # the frame feeds in 8 J, the fluid keeps 6 J of it: 2 J dissipated of a scale max|W| = 8 J
-    work = np.linspace(0.0, 8.0, t.size)
-    ek2 = np.linspace(0.0, 6.0, t.size)
-    value = energy_budget_fraction(_diagnostics(ek2, 0 * t, 0 * t, work), 1.0, 9.81, 1e-3)
-    assert value == pytest.approx(-2.0 / 8.0)
-    # a gain with nothing fed in: measured against the motion it creates
-    assert energy_budget_fraction(_diagnostics(ek2, 0 * t, 0 * t, 0 * t), 1.0, 9.81, 1e-3) == pytest.approx(1.0)
-
-
-def test_energy_scale_has_the_still_level_floor():
-    ek = np.array([0.0, 1e-6])
-    zeros = np.zeros(2)
-    mass, g, dr = 350.0, 9.81, 0.035
-    floor = mass * g * STILL_LEVEL_BOUND * dr
-    assert energy_budget_fraction(_diagnostics(ek, zeros, zeros, zeros), mass, g, dr) == pytest.approx(1e-6 / floor)
-    assert math.isnan(energy_budget_fraction(_diagnostics([0.0], [0.0], [0.0], [0.0]), mass, g, dr))
-
-
-def test_still_level_drift_is_the_largest_excursion_of_the_probe_mean_in_dr():
-    dr, length = 0.035, 1.0
-    eta = np.zeros((5, 50))
-    eta[:, 20] = 0.03 * dr / length
-    eta[2, 40:] = -5 * 0.2 * dr / length  # one probe down 0.2 dr x 5 probes: mean down 0.2 dr
-    assert still_level_drift(eta, length, dr) == pytest.approx(0.2)
-
-
-def _row(**changes):
-    row = {"particles_start": 290, "particles_end": 290, "particles_outside": 0, "max_density_deviation": 0.0,
-           "volume_drift": 0.0, "energy_budget_fraction": -0.3, "still_level_drift": math.nan}
-    row.update(changes)
-    return row
-
-
-@pytest.mark.parametrize("name", sorted(BOUNDS))
-def test_each_bound_is_kept_at_its_value_and_broken_beyond(name):
-    limit = BOUNDS[name]
-    assert bound_violations(_row(**{name: limit})) == []
-    assert bound_violations(_row(**{name: limit * 1.01})) == [name]
-
-
-def test_bounds_are_two_sided_except_the_energy_gain_and_nan_is_not_measured():
-    assert bound_violations(_row(volume_drift=-0.02, max_density_deviation=math.nan)) == ["volume_drift"]
-    assert bound_violations(_row(still_level_drift=-0.5)) == ["still_level_drift"]
-    assert bound_violations(_row(energy_budget_fraction=-10 * ENERGY_GAIN_BOUND)) == []
-    assert bound_violations(_row(particles_end=289, particles_outside=1)) == ["particle_count", "particles_outside"]
-
-
+# ----------------------------------------------------------------- rows, synthetic
 def test_case_selection_and_unknown_names():
     assert case_names("all") == list(CASES)
     assert case_names(["roof", "resonant"]) == ["roof", "resonant"]

@@ -73,6 +73,9 @@ def test_sph_run_file_schema_and_attributes(short_run):
     assert a["max_speed"] >= float(ds["diagnostic_max_speed"].max()) > 0.0  # over every sample, not just the kept ones
     assert a["mach_number"] == pytest.approx(a["max_speed"] / a["c0"])
     assert a["c0_check"] == "ok" and a["max_density_deviation"] <= 0.01
+    # the stated stability bounds over the whole run (campaign.analysis.bounds): kept, and recorded
+    assert a["bounds_broken"] == "none" and "still_level_drift" not in a  # forced: no still level
+    assert 0.0 < abs(a["volume_drift"]) < 1e-3 and np.isfinite(a["energy_budget_fraction"])
     assert a["particle_count"] > 0 and a["steps"] > 0 and a["wall_time"] > 0
     assert a["simulated_time"] == pytest.approx(0.2 * a["period"], rel=1e-12)
     assert not short_run.with_name("short.nc.ckpt").exists()
@@ -81,6 +84,15 @@ def test_sph_run_file_schema_and_attributes(short_run):
     options = {"model": "sph", "resolution": 10, "amplitude": 0.01, "period_ratio": 1.044, "periods": 0.2}
     assert config_from_run_file(short_run) == build_run_config(options)
     assert a["fingerprint"] == build_run_config(options).fingerprint()
+
+
+def test_a_still_water_run_records_its_level_drift(tmp_path):
+    """Amplitude 0: the still-level bound applies (0.1 dr), measured on the probes' mean level."""
+    out = tmp_path / "still.nc"
+    _campaign("run", "--model", "sph", "--resolution", "10", "--amplitude", "0", "--period-ratio", "1",
+              "--periods", "0.5", "--threads", "1", "--quiet", "--out", str(out))
+    a = read_run(out).attrs
+    assert 0.0 < a["still_level_drift"] < 0.1 and a["bounds_broken"] == "none"
 
 
 def test_sph_controls_check_snapshot_times():

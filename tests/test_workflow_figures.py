@@ -62,3 +62,15 @@ def test_summary_lists_failures_and_rule_times(tmp_path):
                         times)
     assert "2 runs, 1 failed" in page and "diverged &lt;at&gt; t = 3" in page
     assert "<td>run</td><td>2</td><td>6.5</td><td>3.25</td><td>4.00</td>" in page
+
+
+def test_summary_flags_the_runs_that_broke_a_stated_bound():
+    statuses = {"a": {"status": "ok", "bounds_broken": "none", "energy_budget_fraction": 0.01},
+                "b": {"status": "ok", "bounds_broken": "energy_budget_fraction", "energy_budget_fraction": 0.18,
+                      "volume_drift": 2e-4, "max_density_deviation": 0.0104},
+                "c": {"status": "ok"}}  # a theory run: nothing to check
+    page = summary_html("demo", [], statuses, {})
+    assert "3 runs, 0 failed, 1 broke a stated stability bound" in page
+    assert ("<tr><td>b</td><td>energy_budget_fraction</td><td>+0.18</td><td>+0.0002</td><td>0.0104</td><td></td></tr>"
+            in page)
+    assert "<td>a</td><td>energy_budget_fraction" not in page and "energy_budget_fraction 0.05" in page

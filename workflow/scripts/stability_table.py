@@ -4,7 +4,8 @@ import json
 import logging
 from pathlib import Path
 
-from campaign.fidelity.stability import BOUNDS, stability_table
+from campaign.analysis.bounds import BOUNDS
+from campaign.fidelity.stability import stability_table
 from campaign.io import write_atomic, write_netcdf
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")

@@ -16,6 +16,8 @@ netCDF-C/HDF5). The (amplitude x period_ratio) grid is assembled from the kept n
 
 A run whose ``status`` attribute is not "ok" is not read: its point gets NaN statistics,
 ``n_maxima`` = 0, the regime ``unclassified`` and its status in the table's ``status`` variable.
+An SPH run that broke a stated stability bound (campaign.analysis.bounds) keeps its numbers and
+names the bounds in ``bounds_broken`` ("none" when it kept them all; empty for theory points).
 Mixed models are allowed; ``model`` says which produced each point. The runs must form a full
 (amplitude x period_ratio) grid, share the probes and the tank, and have one file per grid point:
 duplicates and different tanks are named before each batch is computed, different probes when
@@ -36,6 +38,7 @@ import dask.array as da
 import numpy as np
 import xarray as xr
 
+from campaign.analysis.bounds import NONE_BROKEN
 from campaign.analysis.regimes import DEFAULT_THRESHOLDS, REGIMES, UNCLASSIFIED, RegimeThresholds
 from campaign.analysis.wefd import (
     DEFAULT_PROBE,
@@ -64,8 +67,11 @@ the peak memory of the lazy records to one batch (~256 x 70 kB), while leaving t
 plenty of files to share."""
 
 _TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
-_RECORD_VARS = ("source", "amplitude", "period_ratio", "block", "probe_x", "model", "status",
-                "fidelity_level", "fidelity_reason")
+NOT_CHECKED = "not checked"
+"""``bounds_broken`` of an SPH run file written before runs recorded their bounds."""
+_RUN_TEXTS = ("fidelity_level", "fidelity_reason", "bounds_broken")
+"""Text attributes of a run file carried into the table per point (``_run_texts``)."""
+_RECORD_VARS = ("source", "amplitude", "period_ratio", "block", "probe_x", "model", "status") + _RUN_TEXTS
 _OPEN_FILES = 16
 """Run files xarray keeps open at once while reducing (each holds its decompressed chunks, ~2 MB)."""
 _CODES = {label: i for i, label in enumerate(REGIMES)}
@@ -108,9 +114,18 @@ def _reduce_series(time, eta, attrs, transient_periods, method, index, threshold
     return np.column_stack([stats.eta_max_mean, stats.eta_max_std, stats.n_maxima, np.full(eta.shape[0], code)])
 
 
-def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, fidelity=("", "")) -> xr.Dataset:
+def _run_texts(attrs) -> tuple[str, ...]:
+    """The run's ``_RUN_TEXTS``: its automatic fidelity level and reason (empty when its model was
+    fixed) and the stability bounds it broke (campaign.analysis.bounds; empty for a theory model,
+    "not checked" for an SPH run file written before runs recorded them)."""
+    unchecked = NOT_CHECKED if attrs.get("model") == "sph" else ""
+    return (str(attrs.get("fidelity_level", "")), str(attrs.get("fidelity_reason", "")),
+            str(attrs.get("bounds_broken", unchecked)))
+
+
+def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, texts) -> xr.Dataset:
     """One grid point: its (n_probes, 4) block (mean, std, n_maxima, regime code) on (amplitude, period_ratio),
-    with the run's automatic fidelity level and reason (empty when its model was fixed)."""
+    with the run's ``_run_texts``."""
     point = ("amplitude", "period_ratio")
     return xr.Dataset(
         data_vars={
@@ -120,8 +135,7 @@ def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, fideli
             "regime_code": (point, block[None, None, 0, 3]),
             "model": (point, np.array([[model]], dtype=object)),
             "status": (point, np.array([[status]], dtype=object)),
-            "fidelity_level": (point, np.array([[fidelity[0]]], dtype=object)),
-            "fidelity_reason": (point, np.array([[fidelity[1]]], dtype=object)),
+            **{name: (point, np.array([[text]], dtype=object)) for name, text in zip(_RUN_TEXTS, texts)},
         },
         coords={
             "amplitude": [amplitude],
@@ -133,7 +147,7 @@ def _point(amplitude, ratio, probes, probe_x, block, model, status, tank, fideli
     )
 
 
-def _record(source, amplitude, ratio, probes, probe_x, block, model, status, fidelity) -> xr.Dataset:
+def _record(source, amplitude, ratio, probes, probe_x, block, model, status, texts) -> xr.Dataset:
     """One run as a batch member: its (n_probes, 4) block (lazy or not) and scalars, no grid dimension."""
 
     def text(value: str):
@@ -148,8 +162,7 @@ def _record(source, amplitude, ratio, probes, probe_x, block, model, status, fid
             "probe_x": ("probe", np.asarray(probe_x, dtype=float)),
             "model": text(model),
             "status": text(status),
-            "fidelity_level": text(fidelity[0]),
-            "fidelity_reason": text(fidelity[1]),
+            **{name: text(value) for name, value in zip(_RUN_TEXTS, texts)},
         },
         coords={"probe": [str(p) for p in probes]},
     )
@@ -202,8 +215,8 @@ class _Preprocess:
             out = da.from_delayed(block, shape=(n_probes, 4), dtype=float)
         else:
             out = np.column_stack([np.full((n_probes, 2), np.nan), np.zeros(n_probes), np.full(n_probes, -1.0)])
-        fidelity = (str(ds.attrs.get("fidelity_level", "")), str(ds.attrs.get("fidelity_reason", "")))
-        return _record(source, amplitude, ratio, probes, probe_x, out, str(ds.attrs["model"]), status, fidelity)
+        return _record(source, amplitude, ratio, probes, probe_x, out, str(ds.attrs["model"]), status,
+                       _run_texts(ds.attrs))
 
     def diagnose(self) -> None:
         _diagnose(self.seen)
@@ -281,7 +294,7 @@ def _grid(batches: list[dict], tank: tuple, n_files: int) -> xr.Dataset:
             "n_maxima": (point + ("probe",), on_grid(block[..., 2], np.nan, float)),
             "regime_code": (point, on_grid(block[:, 0, 3], np.nan, float)),
             **{name: (point, on_grid(runs[name], "", object))
-               for name in ("model", "status", "fidelity_level", "fidelity_reason")},
+               for name in ("model", "status") + _RUN_TEXTS},
         },
         coords={"amplitude": amplitudes, "period_ratio": ratios, "probe": first["probe"],
                 "probe_x": ("probe", runs["probe_x"][0])},
@@ -310,6 +323,15 @@ def _table(combined: xr.Dataset, attrs: dict) -> xr.Dataset:
         table["fidelity_reason"] = (("amplitude", "period_ratio"),
                                     np.asarray(combined["fidelity_reason"].values, dtype=object),
                                     {"long_name": "why that level: the criteria that failed for the cheaper levels"})
+    bounds = np.asarray(combined["bounds_broken"].values, dtype=object)
+    if any(bounds.ravel()):
+        table["bounds_broken"] = (("amplitude", "period_ratio"), bounds,
+                                  {"long_name": "stated stability bounds the SPH run broke (campaign.analysis.bounds): "
+                                                "none, their names, or empty for a theory model"})
+        flagged = [b for b in bounds.ravel() if b not in ("", NONE_BROKEN, NOT_CHECKED)]
+        if flagged:
+            log.warning("%d of %d runs broke a stated stability bound; their points are kept and flagged "
+                        "(see the bounds_broken variable)", len(flagged), bounds.size)
     failed = int((table["status"] != "ok").sum())
     if failed:
         log.warning("%d of %d runs failed; their points are NaN (see the status variable)", failed, table["status"].size)
@@ -381,7 +403,7 @@ def reduce_campaign_loop(
                                  r["n_maxima"].values.astype(float), np.full(r.sizes["probe"], code)])
         reduced.append(_point(float(r["amplitude"]), float(r["period_ratio"]), r["probe"].values,
                               r["probe_x"].values, block, str(r["model"].values), str(r["status"].values), tank,
-                              (str(ds.attrs.get("fidelity_level", "")), str(ds.attrs.get("fidelity_reason", "")))))
+                              _run_texts(ds.attrs)))
     _diagnose(seen)
     try:
         combined = _combine(reduced)

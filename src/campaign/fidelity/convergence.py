@@ -4,7 +4,9 @@ Each region of the study is one knob value (``n40_a01``: resolution 40; ``verlet
 Verlet integrator at the reference resolution ...), its WEFD table one value per scene. The
 table built here has one row per (region, scene):
 
-- ``eta_max_mean`` / ``eta_max_std`` / ``regime`` at the study's probe, from the region's table;
+- ``eta_max_mean`` / ``eta_max_std`` / ``regime`` at the study's probe, from the region's table,
+  and ``bounds_broken``: the stated stability bounds the run broke (campaign.analysis.bounds;
+  empty for theory runs), so that a point from a run that gained energy is not read unflagged;
 - ``cost``: CPU seconds per simulated second and ``peak_memory`` (MB) of the run, from the
   Snakemake benchmark file of the run (``cpu_time``, ``max_rss``); ``work``: fluid particles x
   right-hand-side evaluations per simulated second (SPH runs, from the run file), the cost that
@@ -86,8 +88,9 @@ def convergence_table(tables: Mapping[str, xr.Dataset], costs: Mapping[tuple[str
                 rows.append({"region": region, "amplitude": float(a), "period_ratio": float(r),
                              "resolution": int(m["resolution"]) if m else -1, "suffix": m["suffix"] if m else "",
                              "eta_max_mean": mean, "eta_max_std": float(point["eta_max_std"].sel(probe=probe)),
-                             "regime": str(point["regime"].values), "cost": cost, "peak_memory": memory,
-                             "work": work})
+                             "regime": str(point["regime"].values),
+                             "bounds_broken": str(point["bounds_broken"].values) if "bounds_broken" in point else "",
+                             "cost": cost, "peak_memory": memory, "work": work})
     if not rows:
         raise InputError("tables", list(tables), "hold no finite WEFD point")
     series: dict[tuple[float, float], dict[int, float]] = {}

@@ -4,7 +4,7 @@
 documented); ``run_case(name, resolution=10)`` runs one and returns a row (``ROW_FIELDS``), whose
 ``outcome`` is one of ``OUTCOMES``:
 
-- ``stable``: ran its full duration and kept every stated bound (``BOUNDS``);
+- ``stable``: ran its full duration and kept every stated bound (``campaign.analysis.bounds``);
 - ``stopped``: the solver raised :class:`campaign.errors.SolverDivergence`; the row has its
   ``reason``, ``time`` (s), ``step`` and ``particle`` (-1 for a global failure such as the time step);
 - ``violated``: ran its full duration but broke a stated bound, named in ``violated`` (a finding);
@@ -26,6 +26,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from campaign.analysis.bounds import BOUNDS, NONE_BROKEN, run_bounds
 from campaign.errors import InputError, SolverDivergence
 from campaign.scene import STANDARD_GRAVITY, Scene, Tank
 from campaign.sph.model import sound_speed
@@ -36,52 +37,12 @@ __all__ = [
     "StabilityCase",
     "CASES",
     "OUTCOMES",
-    "BOUNDS",
-    "VOLUME_DRIFT_BOUND",
-    "DENSITY_DEVIATION_BOUND",
-    "ENERGY_GAIN_BOUND",
-    "STILL_LEVEL_BOUND",
     "ROW_FIELDS",
     "case_names",
     "run_case",
     "row_from_simulation",
-    "bound_violations",
-    "energy_budget",
-    "energy_budget_fraction",
-    "still_level_drift",
     "stability_table",
 ]
-
-VOLUME_DRIFT_BOUND = 0.01
-"""Largest |V_end / V_0 - 1| of the fluid volume V = sum m / rho. The mass is fixed, so this is the
-drift of the mean density: the weakly compressible rule c0 >= 10 U_max keeps density fluctuations
-near Ma^2 = 1 %; a mean drift of that size is a systematic loss or gain (density diffusion pulling
-the hydrostatic profile, leaking wall pressure), not a wave."""
-
-DENSITY_DEVIATION_BOUND = 0.03
-"""Largest |rho / rho0 - 1| of any particle at any sample. At c0 = 10 max(U, sqrt(g h)) the
-hydrostatic part g h / c0^2 and the dynamic part U^2 / c0^2 are each at most 1 %; 3 % leaves a
-factor 3 for impacts and is ten times below the solver's own stop at 30 % (sph.checks)."""
-
-ENERGY_GAIN_BOUND = 0.05
-"""Largest gain of the energy budget B = E_k + E_p + E_c - W_frame over the run, as a fraction of
-the run's energy scale (``energy_budget_fraction``). Viscosity, LES and density diffusion only
-dissipate, so B may fall (that is the damping of the model); a rise means the numerics created
-energy. The terms are sampled exactly and W_frame is integrated per step (midpoint rule), so with
-dissipative terms alone the gain is the time-integration error, far below 5 %: 5 % separates
-"closed" from an energy source with room for that error."""
-
-STILL_LEVEL_BOUND = 0.1
-"""Largest drift of the still-water level (mean of the probes) from its t = 0 value, in particle
-spacings dr (issue 7: "no drift of the still-water level beyond 0.1 dr")."""
-
-BOUNDS = {
-    "volume_drift": VOLUME_DRIFT_BOUND,
-    "max_density_deviation": DENSITY_DEVIATION_BOUND,
-    "energy_budget_fraction": ENERGY_GAIN_BOUND,
-    "still_level_drift": STILL_LEVEL_BOUND,
-}
-"""Row field -> its stated bound (``bound_violations``); the energy bound is one-sided (a gain)."""
 
 OUTCOMES = ("stable", "stopped", "violated", "not finished")
 
@@ -204,64 +165,6 @@ def case_names(cases: str | Sequence[str] = "all") -> list[str]:
     return list(cases)
 
 
-def energy_budget(diagnostics: Mapping[str, np.ndarray]) -> np.ndarray:
-    """B = E_k + E_p + E_c - W_frame at each diagnostics sample (J per metre of breadth): constant
-    for an exact, non-dissipative model; the dissipative terms make it fall."""
-    ek, ep, ec, work = (np.asarray(diagnostics[k], dtype=float)
-                        for k in ("kinetic_energy", "potential_energy", "compressible_energy", "frame_work"))
-    return ek + ep + ec - work
-
-
-def energy_budget_fraction(diagnostics: Mapping[str, np.ndarray], fluid_mass: float, gravity: float,
-                           dr: float) -> float:
-    """Change of B = E_k + E_p + E_c - W_frame from the first to the last sample over the energy scale.
-
-    Scale: the largest of max_t (E_k + E_p - E_p(0) + E_c - E_c(0)) (the energy of the motion),
-    max_t |W_frame| (the work fed in) and M g STILL_LEVEL_BOUND dr (raising the fluid mass M by the
-    still-level bound: the floor that still water is measured against). Negative: dissipated;
-    positive: gained. J per metre of breadth in, dimensionless out; NaN with fewer than 2 samples.
-    """
-    ek = np.asarray(diagnostics["kinetic_energy"], dtype=float)
-    if ek.size < 2:
-        return math.nan
-    ep = np.asarray(diagnostics["potential_energy"], dtype=float)
-    ec = np.asarray(diagnostics["compressible_energy"], dtype=float)
-    work = np.asarray(diagnostics["frame_work"], dtype=float)
-    budget = energy_budget(diagnostics)
-    motion = ek + (ep - ep[0]) + (ec - ec[0])
-    scale = max(float(np.max(motion)), float(np.max(np.abs(work))), fluid_mass * gravity * STILL_LEVEL_BOUND * dr)
-    return float((budget[-1] - budget[0]) / scale)
-
-
-def still_level_drift(eta: np.ndarray, tank_length: float, dr: float) -> float:
-    """Largest |level(t) - level(0)| / dr, level the mean over the probes of eta L (m); eta (probes, time)."""
-    eta = np.asarray(eta, dtype=float)
-    if eta.ndim != 2 or eta.shape[1] < 1:
-        return math.nan
-    level = eta.mean(axis=0) * tank_length
-    return float(np.max(np.abs(level - level[0])) / dr)
-
-
-def bound_violations(row: Mapping[str, Any]) -> list[str]:
-    """Names of the stated bounds (``BOUNDS``) that ``row`` breaks, plus particle count and position.
-
-    NaN values break nothing (not measured); the energy bound is a gain bound (one-sided).
-    """
-    broken = []
-    if row["particles_end"] != row["particles_start"]:
-        broken.append("particle_count")
-    if row["particles_outside"] > 0:
-        broken.append("particles_outside")
-    for name, limit in BOUNDS.items():
-        value = row[name]
-        if value is None or not math.isfinite(value):
-            continue
-        excess = value if name == "energy_budget_fraction" else abs(value)
-        if excess > limit:
-            broken.append(name)
-    return broken
-
-
 def _limiting_bounds(diagnostics: Mapping[str, np.ndarray]) -> str:
     """Share of the samples at which each time-step bound was the active one, most frequent first
     ("diffusion 0.78, acoustic 0.22"); the t = 0 sample has no bound yet."""
@@ -284,21 +187,20 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
     m = sim.model
     p = sim.particles()
     outside = int(np.count_nonzero((p["x"] < 0) | (p["x"] > m.length) | (p["y"] < 0) | (p["y"] > m.height)))
+    measures = run_bounds(d, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
+                          tank_length=m.length, still=case.still, particles_start=particles_start,
+                          particles_end=sim.n_fluid, particles_outside=outside)
+    broken = [] if measures["bounds_broken"] == NONE_BROKEN else measures["bounds_broken"].split(";")
     row: dict[str, Any] = {
         "case": name, "description": case.description, "resolution": sim.settings.resolution,
-        "outcome": outcome, "reason": reason, "violated": "", "time": float(sim.time), "duration": float(duration),
-        "step": int(sim.steps if step is None else step), "particle": int(particle), "wall_time": float(wall_time),
-        "particles_start": int(particles_start), "particles_end": sim.n_fluid, "particles_outside": outside,
-        "wall_reflections": int(d["wall_reflections"][-1]) if t.size else 0,
-        "max_density_deviation": float(np.max(d["max_density_deviation"])) if t.size else math.nan,
-        "volume_drift": float(d["volume"][-1] / d["volume"][0] - 1.0) if t.size else math.nan,
-        "energy_budget_fraction": energy_budget_fraction(d, float(np.sum(sim.mass)), sim.scene.gravity, m.dr),
-        "still_level_drift": still_level_drift(eta, m.length, m.dr) if case.still else math.nan,
+        "outcome": outcome, "reason": reason, "violated": ";".join(broken), "time": float(sim.time),
+        "duration": float(duration), "step": int(sim.steps if step is None else step), "particle": int(particle),
+        "wall_time": float(wall_time), "particles_start": int(particles_start), "particles_end": sim.n_fluid,
+        "particles_outside": outside, "wall_reflections": int(d["wall_reflections"][-1]) if t.size else 0,
+        **{key: measures[key] for key in BOUNDS},
         "max_height_ratio": float(max_height / m.height),
         "dt_limited_by": _limiting_bounds(d),
     }
-    broken = bound_violations(row)
-    row["violated"] = ";".join(broken)
     if outcome == "stable" and broken:
         row["outcome"] = "violated"
         row["reason"] = "broke " + ", ".join(broken)

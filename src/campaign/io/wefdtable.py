@@ -78,10 +78,10 @@ def build_wefd_dataset(
 def wefd_to_csv_text(ds: xr.Dataset) -> str:
     """One row per (amplitude, period_ratio, [branch,] probe), for spreadsheets."""
     table = ds[["eta_max_mean", "eta_max_std", "n_maxima"]].to_dataframe()
-    labels = ds[[v for v in ("regime", "model", "status", "validity", "fidelity_level") if v in ds and ds[v].dims == ("amplitude", "period_ratio")]].to_dataframe()
+    per_point = ("regime", "model", "status", "validity", "fidelity_level", "bounds_broken")
+    labels = ds[[v for v in per_point if v in ds and ds[v].dims == ("amplitude", "period_ratio")]].to_dataframe()
     table = table.join(labels, on=["amplitude", "period_ratio"])
-    keep = [c for c in ("probe_x", "eta_max_mean", "eta_max_std", "n_maxima", "regime", "model", "status", "validity",
-                                 "fidelity_level") if c in table]
+    keep = [c for c in ("probe_x", "eta_max_mean", "eta_max_std", "n_maxima") + per_point if c in table]
     return table[keep].to_csv(float_format="%.8g")
 
 

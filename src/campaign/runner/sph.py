@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from campaign.analysis.bounds import NONE_BROKEN, run_bounds
 from campaign.config import RunConfig, RunControls
 from campaign.errors import CheckpointError, SolverDivergence
 from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_for, write_checkpoint
@@ -164,6 +165,27 @@ def _c0_check(sound_speed: float, diagnostics: dict[str, np.ndarray]) -> dict[st
     }
 
 
+def _bounds(sim: Any, eta: np.ndarray, diagnostics: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The stated stability bounds over the whole run (campaign.analysis.bounds), as run-file
+    attributes: the volume drift, the energy budget fraction, in still water the still-level drift
+    (dr), and ``bounds_broken``; a broken bound is logged as a warning. The density deviation is
+    ``_c0_check``'s attribute."""
+    m = sim.model
+    p = sim.particles()
+    outside = int(np.count_nonzero((p["x"] < 0) | (p["x"] > m.length) | (p["y"] < 0) | (p["y"] > m.height)))
+    still = sim.scene.sway.amplitude_ratio == 0.0
+    row = run_bounds(diagnostics, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
+                     tank_length=m.length, still=still,
+                     particles_start=sim.n_fluid, particles_end=sim.n_fluid, particles_outside=outside)
+    if row["bounds_broken"] != NONE_BROKEN:
+        log.warning("the run broke the stated stability bounds %s (energy budget %+.3g of its scale, volume "
+                    "drift %+.3g, density deviation %.3g): its numbers are kept and flagged (bounds_broken)",
+                    row["bounds_broken"], row["energy_budget_fraction"], row["volume_drift"],
+                    row["max_density_deviation"])
+    keys = ("volume_drift", "energy_budget_fraction") + (("still_level_drift",) if still else ()) + ("bounds_broken",)
+    return {k: row[k] for k in keys}  # no NaN: the status file is strict JSON
+
+
 def coarse_diagnostics(diagnostics: dict[str, np.ndarray], samples_per_period: int) -> dict[str, np.ndarray]:
     """Every k-th diagnostics sample, about DIAGNOSTICS_PER_PERIOD per forcing period."""
     stride = max(1, samples_per_period // DIAGNOSTICS_PER_PERIOD)
@@ -228,6 +250,7 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         "wall_time": wall_before + driver.wall,
         "ghost_particle_count": int(sim.n_ghosts),
         **_c0_check(float(sim.model.sound_speed), diagnostics),
+        **_bounds(sim, np.asarray(eta), diagnostics),
         **(failure or {}),
         **stop,
     }
