@@ -129,6 +129,10 @@ KNOWN_VIOLATIONS = {
                   "measured (solver of 2ba41ee, vicinity_shifting none, column probe) an energy gain of 0.82 of "
                   "the energy scale (bound 0.05) and a level drift of 0.022 dr (bound 0.1); with shifting off "
                   "(still-noshift) both stay within their bounds",
+    "forced-300s": "the same lift under forcing: 300 s of the linear scene A/L = 0.01, T/T1 = 1.5 at N = 10 gain "
+                   "+0.695 of the energy scale (bound 0.05; the balanced shifting law +0.401), slowing down (a "
+                   "campaign run of the scene: +3.5, +2.8, +1.0, +0.85, +0.34, -0.09 J/m per 50 s) with the "
+                   "probes' mean level within 0.005 dr (solver of 93bc456)",
 }
 """Cases that break a stated bound with the current solver (issue 7 findings): strict xfail, so a
 fixed solver turns them into failures that ask for this list to shrink."""

@@ -68,6 +68,23 @@ def test_chooser_picks_the_cheapest_configuration_within_each_budget():
     assert frame["configuration"].iloc[-1] == "none meets the budget" and math.isnan(frame["cost_cpu_s_per_s"].iloc[-1])
 
 
+def test_a_configuration_whose_run_broke_a_stated_bound_is_not_recommended():
+    """verlet is the engineering preset (2 % at 5 CPU s/s) until one of its runs gains energy beyond
+    the stated bound: then N = 20 (1.25 % at 8) is; a run "not checked" excludes nothing."""
+    tables, costs = _drop(_study(), "noles_a01")
+    tables["verlet_a01"]["bounds_broken"] = (("amplitude", "period_ratio"),
+                                             np.array([["none", "not checked"]], dtype=object))
+    assert recommend_presets(convergence_table(tables, costs), {"eng": 0.03})["eng"].configuration == "verlet"
+    tables["verlet_a01"]["bounds_broken"] = (("amplitude", "period_ratio"),
+                                             np.array([["none", "energy_budget_fraction"]], dtype=object))
+    table = convergence_table(tables, costs)
+    assert row_errors(table).groupby("configuration")["broke_bounds"].any().to_dict() == {
+        "modal": False, "n10": False, "n20": False, "n40": False, "verlet": True}
+    assert recommend_presets(table, {"eng": 0.03})["eng"].configuration == "n20"
+    labels = [t.get_text() for t in plot_convergence(table).legends[0].get_texts()]
+    assert "run broke a stated stability bound (never a preset)" in labels
+
+
 def _drop(study, region):
     tables, costs = study
     return ({k: v for k, v in tables.items() if k != region}, {k: v for k, v in costs.items() if k[0] != region})

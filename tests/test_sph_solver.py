@@ -132,6 +132,11 @@ def test_particle_leaving_the_tank_fails():
     with pytest.raises(SolverDivergence) as err:
         Simulation.from_state(scene, settings, 0.05, state).advance(0.05)
     assert err.value.particle == 3
+    # counted where it stands (the stability bounds read it): one below the floor, one beyond the right wall
+    assert Simulation(scene, settings, 0.05).particles_outside() == 0
+    state["x"][3], state["y"][5] = 0.5, -1e-6
+    state["x"][8] = scene.tank.length + 1e-6
+    assert Simulation.from_state(scene, settings, 0.05, state).particles_outside() == 2
 
 
 @pytest.mark.parametrize("preset", ["reference", "fast"])

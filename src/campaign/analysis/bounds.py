@@ -42,7 +42,12 @@ the hydrostatic profile, leaking wall pressure), not a wave."""
 DENSITY_DEVIATION_BOUND = 0.03
 """Largest |rho / rho0 - 1| of any particle at any sample. At c0 = 10 max(U, sqrt(g h)) the
 hydrostatic part g h / c0^2 and the dynamic part U^2 / c0^2 are each at most 1 %; 3 % leaves a
-factor 3 for impacts and is ten times below the solver's own stop at 30 % (sph.checks)."""
+factor 3 for impacts and is ten times below the solver's own stop at 30 % (sph.checks). A
+compression is stopped earlier by the solver's compressibility guard, F sqrt(p / rho0) >
+``compressibility_margin`` c0 (F = ``sound_speed_factor``), i.e. at (margin / F)^2 = 2.25 % with
+the preset's 1.5 and 10:
+in a run that goes on, this bound can only be broken by a tension (rho < rho0) or with a larger
+margin."""
 
 ENERGY_GAIN_BOUND = 0.05
 """Largest gain of the energy budget B = E_k + E_p + E_c - W_frame over the run, as a fraction of

@@ -104,6 +104,9 @@ CASES: dict[str, StabilityCase] = {
                                   0.01, 1.044, resolution=10),
     "still-300s": StabilityCase("still water for 300 s, the reference study's record length (still-level drift)",
                                 0.0, 1.0, duration=300.0),
+    "forced-300s": StabilityCase("A/L = 0.01 at T/T1 = 1.5 for 300 s: the record length with forcing, in the linear "
+                                 "regime, where the motion's energy is smallest against a drift of the numerics",
+                                 0.01, 1.5, duration=300.0),
     "still-noshift": StabilityCase("control of still-300s: the same 300 s with particle shifting off, to tell "
                                    "the shifting's share of an energy or level drift", 0.0, 1.0,
                                    numerics={"shifting": "none"}, duration=300.0),
@@ -185,8 +188,7 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
     d = sim.diagnostics()
     t, eta = sim.series()
     m = sim.model
-    p = sim.particles()
-    outside = int(np.count_nonzero((p["x"] < 0) | (p["x"] > m.length) | (p["y"] < 0) | (p["y"] > m.height)))
+    outside = sim.particles_outside()
     measures = run_bounds(d, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
                           tank_length=m.length, still=case.still, particles_start=particles_start,
                           particles_end=sim.n_fluid, particles_outside=outside)

@@ -23,6 +23,10 @@ A *configuration* is what a user picks: one region family, named by the region w
   failed at T/T1 = 0.55 left it one scene, where its error happened to be 0.3 %);
 - its cost is the mean CPU seconds per simulated second over the same scenes (those with a known
   cost; with none it does not qualify);
+- a configuration with a run that broke a stated stability bound (the table's ``bounds_broken``,
+  campaign.analysis.bounds; at any scene, measured or not) does not qualify: a preset must keep
+  the bounds the project states for a stable run. Tables without the column, and runs recorded
+  as "not checked", exclude nothing;
 - the preset is the cheapest configuration whose error is within the budget (ties: the smaller
   error, then the name), or None when none is.
 """
@@ -52,6 +56,9 @@ PRESET_BUDGETS: dict[str, float] = {"quick look": 0.10, "engineering": 0.03, "pa
 
 SERIES = "resolution"
 """Label of the resolution series (reference settings) in the figure."""
+
+_KEPT = ("", "none", "not checked")
+"""``bounds_broken`` values of a run that broke no stated bound (or was not checked: theory runs, old files)."""
 
 _COLUMNS = ("region", "amplitude", "period_ratio", "resolution", "cost", "error_finest", "error_richardson",
             "observed_order")
@@ -83,7 +90,8 @@ def configuration_of(region: str) -> str:
 def row_errors(table: xr.Dataset) -> pd.DataFrame:
     """One row per table row: region, configuration, scene, resolution, cost, ``error`` (|relative
     error| against the scene's ``reference``: ``richardson``, ``finest`` or ``none``), ``is_reference``
-    (the finest resolution when the reference is the finest; its error is NaN) and ``order``."""
+    (the finest resolution when the reference is the finest; its error is NaN), ``order`` and
+    ``broke_bounds`` (the run broke a stated stability bound)."""
     missing = [c for c in _COLUMNS if c not in table]
     if missing:
         raise InputError("table", missing, "a convergence table (campaign.fidelity.convergence) holds these variables")
@@ -92,6 +100,8 @@ def row_errors(table: xr.Dataset) -> pd.DataFrame:
     for c in _COLUMNS[1:]:
         frame[c] = frame[c].astype(float)
     frame["configuration"] = [configuration_of(r) for r in frame["region"]]
+    flags = np.asarray(table["bounds_broken"].values, dtype=str) if "bounds_broken" in table else np.full(len(frame), "")
+    frame["broke_bounds"] = [f not in _KEPT for f in flags]
     frame["error"], frame["reference"], frame["is_reference"] = math.nan, "none", False
     for _, rows in frame.groupby(["amplitude", "period_ratio"]):
         if np.isfinite(rows["error_richardson"]).any():
@@ -121,6 +131,8 @@ def recommend_presets(table: xr.Dataset, budgets: Mapping[str, float] = PRESET_B
         measured = rows[np.isfinite(rows["error"])]
         costs = measured["cost"][np.isfinite(measured["cost"])]
         if costs.empty or len(set(zip(measured["amplitude"], measured["period_ratio"]))) < min_scenes:
+            continue
+        if rows["broke_bounds"].any():
             continue
         candidates.append(Preset(
             name="", budget=math.nan, configuration=str(configuration), regions=tuple(sorted(rows["region"].unique())),
@@ -183,6 +195,10 @@ def _panel(ax, rows: pd.DataFrame, colours: Mapping[str, str], resolutions: Mapp
         base = at.get(resolutions.get(row.region) or -1)
         if base is not None:
             ax.plot([rows.loc[base, "cost"], row.cost], [y[base], y[i]], "-", color=colour, lw=0.7, zorder=2)
+    broke = [i for i in sorted(drawable) if rows.loc[i, "broke_bounds"]]
+    if broke:
+        ax.plot(rows.loc[broke, "cost"], [y[i] for i in broke], "x", color="red", ms=10, mew=1.4, zorder=5,
+                label="run broke a stated stability bound (never a preset)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     costs = rows.loc[sorted(drawable), "cost"].to_numpy()

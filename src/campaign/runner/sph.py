@@ -171,8 +171,7 @@ def _bounds(sim: Any, eta: np.ndarray, diagnostics: dict[str, np.ndarray]) -> di
     (dr), and ``bounds_broken``; a broken bound is logged as a warning. The density deviation is
     ``_c0_check``'s attribute."""
     m = sim.model
-    p = sim.particles()
-    outside = int(np.count_nonzero((p["x"] < 0) | (p["x"] > m.length) | (p["y"] < 0) | (p["y"] > m.height)))
+    outside = sim.particles_outside()
     still = sim.scene.sway.amplitude_ratio == 0.0
     row = run_bounds(diagnostics, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
                      tank_length=m.length, still=still,

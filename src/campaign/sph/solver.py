@@ -210,6 +210,13 @@ class Simulation:
         return {"x": x, "y": y, "u": u, "v": v, "p": c2 * (rho - self.settings.density), "rho": rho,
                 "mass": self._in_lattice_order(self.mass)}
 
+    def particles_outside(self) -> int:
+        """Fluid particles now outside the tank [0, L] x [0, H] (the solver stops on any, so a
+        running simulation has none; a stability check counts them anyway)."""
+        x, y = self._state[0], self._state[1]
+        m = self.model
+        return int(np.count_nonzero((x < 0.0) | (x > m.length) | (y < 0.0) | (y > m.height)))
+
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays, floats and ints only)."""
         x, y, u, v, rho = self._state
