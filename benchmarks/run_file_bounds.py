@@ -23,8 +23,7 @@ import math
 
 import numpy as np
 
-from campaign.analysis.bounds import (BOUNDS, bound_violations, energy_budget, energy_budget_fraction,
-                                     still_level_drift)
+from campaign.analysis.bounds import BOUNDS, energy_budget, run_bounds
 from campaign.io.runfile import read_diagnostics, read_run, scene_from_attrs, settings_from_attrs
 from campaign.sph import Simulation, SPHSettings
 
@@ -40,15 +39,11 @@ def report(path: str, stretch: float) -> None:
     d = read_diagnostics(ds)
     t = d["time"]
     n = int(ds.attrs["particle_count"])
-    row = {  # a finished run (status ok) kept its particles inside: the solver stops on any outside
-        "particles_start": n, "particles_end": n, "particles_outside": 0,
-        "max_density_deviation": float(np.max(d["max_density_deviation"])),
-        "volume_drift": float(d["volume"][-1] / d["volume"][0] - 1.0),
-        "energy_budget_fraction": energy_budget_fraction(d, float(np.sum(start.mass)), scene.gravity, start.model.dr),
-        "still_level_drift": (still_level_drift(ds["eta"].values, scene.tank.length, start.model.dr)
-                              if scene.sway.amplitude_ratio == 0.0 else math.nan),
-    }
-    broken = bound_violations(row)
+    # a finished run (status ok) kept its particles inside: the solver stops on any outside
+    row = run_bounds(d, ds["eta"].values, fluid_mass=float(np.sum(start.mass)), gravity=scene.gravity,
+                     dr=start.model.dr, tank_length=scene.tank.length, still=scene.sway.amplitude_ratio == 0.0,
+                     particles_start=n, particles_end=n, particles_outside=0)
+    broken = row["bounds_broken"].split(";")
     print(f"{path}: status {ds.attrs['status']}, {t[-1]:.1f} s simulated, N = {settings.resolution}, "
           f"{start.n_fluid} fluid particles, {int(ds.attrs['steps'])} steps, "
           f"{float(ds.attrs['wall_time']) / 3600:.2f} h wall")

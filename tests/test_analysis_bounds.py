@@ -11,8 +11,10 @@ from campaign.analysis.bounds import (
     BOUNDS,
     ENERGY_GAIN_BOUND,
     NONE_BROKEN,
+    NOT_CHECKED,
     STILL_LEVEL_BOUND,
     bound_violations,
+    broke_a_bound,
     energy_budget_fraction,
     run_bounds,
     still_level_drift,
@@ -107,3 +109,8 @@ def test_run_bounds_of_a_run_without_samples_measures_nothing_and_breaks_nothing
     empty = _run([], [], [], still=True, eta=np.zeros((5, 0)))
     assert empty["bounds_broken"] == NONE_BROKEN
     assert all(math.isnan(empty[k]) for k in BOUNDS)
+
+
+def test_only_named_bounds_count_as_broken():
+    assert broke_a_bound("energy_budget_fraction") and broke_a_bound("volume_drift;particles_outside")
+    assert not any(broke_a_bound(flag) for flag in ("", NONE_BROKEN, NOT_CHECKED))

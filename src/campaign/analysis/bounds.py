@@ -26,6 +26,8 @@ __all__ = [
     "STILL_LEVEL_BOUND",
     "BOUNDS",
     "NONE_BROKEN",
+    "NOT_CHECKED",
+    "broke_a_bound",
     "energy_budget",
     "energy_budget_fraction",
     "still_level_drift",
@@ -45,9 +47,8 @@ hydrostatic part g h / c0^2 and the dynamic part U^2 / c0^2 are each at most 1 %
 factor 3 for impacts and is ten times below the solver's own stop at 30 % (sph.checks). A
 compression is stopped earlier by the solver's compressibility guard, F sqrt(p / rho0) >
 ``compressibility_margin`` c0 (F = ``sound_speed_factor``), i.e. at (margin / F)^2 = 2.25 % with
-the preset's 1.5 and 10:
-in a run that goes on, this bound can only be broken by a tension (rho < rho0) or with a larger
-margin."""
+the preset's 1.5 and 10: in a run that goes on, this bound can only be broken by a tension
+(rho < rho0) or with a larger margin."""
 
 ENERGY_GAIN_BOUND = 0.05
 """Largest gain of the energy budget B = E_k + E_p + E_c - W_frame over the run, as a fraction of
@@ -71,6 +72,15 @@ BOUNDS = {
 
 NONE_BROKEN = "none"
 """``bounds_broken`` of a run that kept every bound (netCDF attributes cannot be empty strings)."""
+
+NOT_CHECKED = "not checked"
+"""``bounds_broken`` of an SPH run file written before runs recorded their bounds."""
+
+
+def broke_a_bound(flag: str) -> bool:
+    """Whether a ``bounds_broken`` value names broken bounds: not ``NONE_BROKEN``, not
+    ``NOT_CHECKED`` and not empty (a theory run, which has no bounds to keep)."""
+    return flag not in ("", NONE_BROKEN, NOT_CHECKED)
 
 
 def energy_budget(diagnostics: Mapping[str, np.ndarray]) -> np.ndarray:

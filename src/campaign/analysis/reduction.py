@@ -38,7 +38,7 @@ import dask.array as da
 import numpy as np
 import xarray as xr
 
-from campaign.analysis.bounds import NONE_BROKEN
+from campaign.analysis.bounds import NOT_CHECKED, broke_a_bound
 from campaign.analysis.regimes import DEFAULT_THRESHOLDS, REGIMES, UNCLASSIFIED, RegimeThresholds
 from campaign.analysis.wefd import (
     DEFAULT_PROBE,
@@ -67,8 +67,6 @@ the peak memory of the lazy records to one batch (~256 x 70 kB), while leaving t
 plenty of files to share."""
 
 _TANK_ATTRS = ("tank_length", "tank_height", "fill_depth")
-NOT_CHECKED = "not checked"
-"""``bounds_broken`` of an SPH run file written before runs recorded their bounds."""
 _RUN_TEXTS = ("fidelity_level", "fidelity_reason", "bounds_broken")
 """Text attributes of a run file carried into the table per point (``_run_texts``)."""
 _RECORD_VARS = ("source", "amplitude", "period_ratio", "block", "probe_x", "model", "status") + _RUN_TEXTS
@@ -328,7 +326,7 @@ def _table(combined: xr.Dataset, attrs: dict) -> xr.Dataset:
         table["bounds_broken"] = (("amplitude", "period_ratio"), bounds,
                                   {"long_name": "stated stability bounds the SPH run broke (campaign.analysis.bounds): "
                                                 "none, their names, or empty for a theory model"})
-        flagged = [b for b in bounds.ravel() if b not in ("", NONE_BROKEN, NOT_CHECKED)]
+        flagged = [b for b in bounds.ravel() if broke_a_bound(b)]
         if flagged:
             log.warning("%d of %d runs broke a stated stability bound; their points are kept and flagged "
                         "(see the bounds_broken variable)", len(flagged), bounds.size)

@@ -46,6 +46,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from campaign.analysis.bounds import broke_a_bound  # noqa: E402
 from campaign.errors import InputError  # noqa: E402
 
 __all__ = ["PRESET_BUDGETS", "Preset", "configuration_of", "row_errors", "recommend_presets", "presets_frame",
@@ -56,9 +57,6 @@ PRESET_BUDGETS: dict[str, float] = {"quick look": 0.10, "engineering": 0.03, "pa
 
 SERIES = "resolution"
 """Label of the resolution series (reference settings) in the figure."""
-
-_KEPT = ("", "none", "not checked")
-"""``bounds_broken`` values of a run that broke no stated bound (or was not checked: theory runs, old files)."""
 
 _COLUMNS = ("region", "amplitude", "period_ratio", "resolution", "cost", "error_finest", "error_richardson",
             "observed_order")
@@ -101,7 +99,7 @@ def row_errors(table: xr.Dataset) -> pd.DataFrame:
         frame[c] = frame[c].astype(float)
     frame["configuration"] = [configuration_of(r) for r in frame["region"]]
     flags = np.asarray(table["bounds_broken"].values, dtype=str) if "bounds_broken" in table else np.full(len(frame), "")
-    frame["broke_bounds"] = [f not in _KEPT for f in flags]
+    frame["broke_bounds"] = [broke_a_bound(f) for f in flags]
     frame["error"], frame["reference"], frame["is_reference"] = math.nan, "none", False
     for _, rows in frame.groupby(["amplitude", "period_ratio"]):
         if np.isfinite(rows["error_richardson"]).any():

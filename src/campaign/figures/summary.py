@@ -15,7 +15,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from campaign.analysis.bounds import BOUNDS
+from campaign.analysis.bounds import BOUNDS, broke_a_bound
 
 __all__ = ["rule_wall_times", "summary_html"]
 
@@ -71,7 +71,7 @@ def summary_html(
         (run_id, s.get("model", ""), s.get("status", ""), s.get("failure_time", ""), s.get("failure_message", ""))
         for run_id, s in sorted(failed.items())
     ]
-    flagged = {k: v for k, v in statuses.items() if v.get("bounds_broken", "none") != "none"}
+    flagged = {k: v for k, v in statuses.items() if broke_a_bound(str(v.get("bounds_broken", "")))}
     flag_rows = [
         (run_id, s.get("bounds_broken", ""), _number(s, "energy_budget_fraction", "+.3g"),
          _number(s, "volume_drift", "+.2g"), _number(s, "max_density_deviation", ".3g"),
