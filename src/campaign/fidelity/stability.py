@@ -26,7 +26,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from campaign.analysis.bounds import BOUNDS, NONE_BROKEN, run_bounds
+from campaign.analysis.bounds import BOUNDS, bound_violations, run_bounds
 from campaign.errors import InputError, SolverDivergence
 from campaign.scene import STANDARD_GRAVITY, Scene, Tank
 from campaign.sph.model import sound_speed
@@ -192,7 +192,7 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
     measures = run_bounds(d, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
                           tank_length=m.length, still=case.still, particles_start=particles_start,
                           particles_end=sim.n_fluid, particles_outside=outside)
-    broken = [] if measures["bounds_broken"] == NONE_BROKEN else measures["bounds_broken"].split(";")
+    broken = bound_violations(measures)
     row: dict[str, Any] = {
         "case": name, "description": case.description, "resolution": sim.settings.resolution,
         "outcome": outcome, "reason": reason, "violated": ";".join(broken), "time": float(sim.time),
