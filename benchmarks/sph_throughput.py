@@ -27,6 +27,12 @@ n40 run), i.e. ~31 wall-s/sim-s at the figure above; fast stays acoustic.
 N = 80 (18,320 particles): 145,000 (reference) and 467,000 (fast) particle-steps/s, but that
 "one-thread" run used 1.8 CPUs, so take it as two threads. About 780 bytes per particle
 (reference): N = 200 (114,000 particles) holds ~90 MB.
+2026-12-16, 20:00 UTC, the same box at cpu/wall 0.99 (`--settings reference --resolution 40
+--threads 1 --steps 200`, solvers of f10b0c3 and c475b6a alternated in one shell, three and three
+runs): 33,800 / 36,500 / 34,400 against 39,800 / 36,900 / 33,300 particle-steps/s (medians 34,400
+and 36,900, ~130 wall-s per simulated second): no regression between them, but a host 2.5-4 times
+slower than the figures above, though the process had its CPU; costs quoted in wall or CPU seconds
+hold for the host and hour they were measured on.
 """
 
 from __future__ import annotations
