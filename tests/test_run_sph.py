@@ -221,10 +221,13 @@ def test_sigterm_stops_with_a_checkpoint_and_the_run_resumes(whole_run, tmp_path
     out = tmp_path / "stopped.nc"
     assert _start_and_stop(out, signal.SIGTERM, 0.06) == 128 + signal.SIGTERM
     assert not out.exists()
-    stopped_at = read_checkpoint(tmp_path / "stopped.nc.ckpt").info["time"]
+    stopped = read_checkpoint(tmp_path / "stopped.nc.ckpt").info
+    stopped_at = stopped["time"]
     assert 0.06 <= stopped_at < 0.3 * read_run(whole_run).attrs["period"]
     _campaign(*RESUMABLE, "--resume", "--out", str(out))
     assert read_run(out).attrs["resumed_from_time"] == stopped_at
+    # the CPU time of the stopped session is carried: the run file's is both sessions' (the study's cost)
+    assert read_run(out).attrs["cpu_time"] > stopped["cpu_time"] > 0.0
     _assert_same_run(whole_run, out)
     # --resume without a checkpoint is an error, not a fresh start
     assert _campaign(*RESUMABLE, "--resume", "--out", str(tmp_path / "fresh.nc"), check=False) == 2

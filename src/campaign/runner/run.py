@@ -34,6 +34,7 @@ log = logging.getLogger(__name__)
 
 ATTRIBUTE_UNITS = {
     "duration": "s", "output_interval": "s", "simulated_time": "s", "wall_time": "s (wall clock, all sessions)",
+    "cpu_time": "s (process CPU of the solver, all sessions; absent when resumed from a checkpoint without it)",
     "resumed_from_time": "s", "failure_time": "s", "c0": "m s-1", "max_speed": "m s-1",
 }
 """Units of the run-file attributes that have one (named in the file's ``comment``)."""

@@ -73,15 +73,17 @@ class _Driver:
     """Progress callback of ``Simulation.advance``: checkpoints and progress reports."""
 
     def __init__(self, config: RunConfig, controls: RunControls, ckpt: Path, progress: ProgressCallback | None,
-                 snapshots: list[dict[str, Any]], wall_before: float, resumed_at: float):
+                 snapshots: list[dict[str, Any]], wall_before: float, cpu_before: float, resumed_at: float):
         self.config = config
         self.controls = controls
         self.ckpt = ckpt
         self.progress = progress
         self.snapshots = snapshots
         self.wall_before = wall_before
+        self.cpu_before = cpu_before
         self.resumed_at = resumed_at
         self.start = _time.monotonic()
+        self.cpu_start = _time.process_time()
         self.last_checkpoint_wall = self.start
         every = controls.checkpoint_every
         self.next_checkpoint = (math.floor(resumed_at / every) + 1) * every if every else math.inf
@@ -90,6 +92,17 @@ class _Driver:
     def wall(self) -> float:
         """Wall seconds spent in this process."""
         return _time.monotonic() - self.start
+
+    @property
+    def cpu(self) -> float:
+        """CPU seconds of this process (all its threads) since the driver started."""
+        return _time.process_time() - self.cpu_start
+
+    def cpu_record(self) -> dict[str, float]:
+        """{"cpu_time": CPU s of every session of the run}, or {} when an earlier session's is unknown
+        (resumed from a checkpoint written before checkpoints kept it)."""
+        total = self.cpu_before + self.cpu
+        return {"cpu_time": total} if math.isfinite(total) else {}
 
     def __call__(self, sim: Any) -> None:
         t = float(sim.time)
@@ -125,7 +138,8 @@ class _Driver:
             record=self.config.record(),
             state=sim.get_state(),
             extra=_snapshots_to_arrays(self.snapshots),
-            info={"time": float(sim.time), "steps": int(sim.steps), "wall_time": self.wall_before + self.wall},
+            info={"time": float(sim.time), "steps": int(sim.steps), "wall_time": self.wall_before + self.wall,
+                  **self.cpu_record()},
         )
         log.debug("checkpoint at t = %.6g s, step %d -> %s", sim.time, sim.steps, self.ckpt)
 
@@ -207,11 +221,12 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         sim = Simulation.from_state(config.scene, config.settings, config.output_interval, found.state)
         snapshots = _snapshots_from_arrays(found.extra)
         wall_before = float(found.info.get("wall_time", 0.0))
+        cpu_before = float(found.info.get("cpu_time", math.nan))
         log.info("resuming %s from its checkpoint at t = %.6g s (step %d)", out, sim.time, sim.steps)
     else:
         sim = Simulation(config.scene, config.settings, config.output_interval)
-        snapshots, wall_before = [], 0.0
-    driver = _Driver(config, controls, ckpt_path, progress, snapshots, wall_before, float(sim.time))
+        snapshots, wall_before, cpu_before = [], 0.0, 0.0
+    driver = _Driver(config, controls, ckpt_path, progress, snapshots, wall_before, cpu_before, float(sim.time))
     taken = {s["requested"] for s in snapshots}
     pending = []
     for sample, requested in _snapshot_samples(config, controls):
@@ -247,6 +262,7 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         "particle_count": int(sim.n_fluid),
         "resumed_from_time": driver.resumed_at,
         "wall_time": wall_before + driver.wall,
+        **driver.cpu_record(),
         "ghost_particle_count": int(sim.n_ghosts),
         **_c0_check(float(sim.model.sound_speed), diagnostics),
         **_bounds(sim, np.asarray(eta), diagnostics),
