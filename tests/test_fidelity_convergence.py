@@ -7,7 +7,7 @@ import pytest
 import xarray as xr
 
 from campaign.errors import InputError
-from campaign.fidelity.convergence import convergence_table, richardson
+from campaign.fidelity.convergence import convergence_table, richardson, run_cpu_seconds
 
 
 @pytest.mark.parametrize("order", [1.0, 1.5, 2.0])
@@ -62,3 +62,15 @@ def test_table_errors_and_costs():
     assert float(ds["cost"][rows[("n10_a01", 1.5)]]) == 1.2 and math.isnan(float(ds["work"][rows[("n10_a01", 1.5)]]))
     with pytest.raises(InputError, match="probe"):
         convergence_table(tables, costs, probe="eta50")
+
+
+def test_run_cpu_seconds_counts_every_session_of_a_resumed_run():
+    # the run file's all-session CPU time wins over the last job's benchmark
+    assert run_cpu_seconds({"cpu_time": 1800.0, "resumed_from_time": 8.3, "wall_time": 1812.0}, 400.0, 410.0) \
+        == (1800.0, "run file")
+    # a resumed file without it: its all-session wall time at the last job's CPU share
+    cpu, source = run_cpu_seconds({"resumed_from_time": 8.3, "wall_time": 1812.0}, 400.0, 410.0)
+    assert source == "estimated from the wall time" and cpu == pytest.approx(1812.0 * 400.0 / 410.0)
+    # a run in one job (or a theory run, or no run file): the benchmark is the whole cost
+    assert run_cpu_seconds({"resumed_from_time": 0.0, "wall_time": 40.0}, 38.0, 42.0) == (38.0, "benchmark")
+    assert run_cpu_seconds({}, 2.5, 3.0) == (2.5, "benchmark")

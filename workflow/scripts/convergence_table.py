@@ -1,7 +1,8 @@
 """Snakemake adapter: region WEFD tables + run benchmark files -> the convergence table (netCDF + CSV).
 
-The cost of a run is its benchmark's cpu_time over its simulated duration (periods x T) and its
-max_rss, and for SPH runs the work read from the run file (fluid particles x RHS evaluations per
+The cost of a run is its CPU seconds over all sessions (campaign.fidelity.convergence.run_cpu_seconds:
+the run file's cpu_time, else the benchmark's) over its simulated duration (periods x T), the
+benchmark's max_rss, and for SPH runs the work read from the run file (fluid particles x RHS evaluations per
 simulated second: the load-independent cost); regions and runs come from params (run id -> region,
 A/L, T/T1, simulated seconds, benchmark file, run file).
 """
@@ -14,35 +15,43 @@ import math
 
 import xarray as xr
 
-from campaign.fidelity.convergence import convergence_table
+from campaign.fidelity.convergence import convergence_table, run_cpu_seconds
 from campaign.io import write_atomic, write_netcdf
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
 
 def _benchmark(path):
+    """(cpu_time, wall s, max_rss) of a Snakemake benchmark file."""
     with open(path, newline="") as fh:
         row = next(csv.DictReader(fh, delimiter="\t"))
-    return float(row["cpu_time"]), float(row["max_rss"])
+    return float(row["cpu_time"]), float(row["s"]), float(row["max_rss"])
 
 
-def _work(path):
-    """Fluid particles x RHS evaluations per simulated second of an SPH run file (NaN otherwise)."""
+def _run(path):
+    """(attributes, fluid particles x RHS evaluations per simulated second) of a run file: the work
+    is NaN for a theory run; ({}, NaN) without a file."""
     if not Path(path).exists():
-        return math.nan
+        return {}, math.nan
     with xr.open_dataset(path) as run:
-        if "diagnostic_evaluations" not in run or float(run.attrs.get("simulated_time", 0.0)) <= 0.0:
-            return math.nan
+        attrs = dict(run.attrs)
+        if "diagnostic_evaluations" not in run or float(attrs.get("simulated_time", 0.0)) <= 0.0:
+            return attrs, math.nan
         evaluations = float(run["diagnostic_evaluations"].values[-1])
-        return float(run.attrs["particle_count"]) * evaluations / float(run.attrs["simulated_time"])
+        return attrs, float(attrs["particle_count"]) * evaluations / float(attrs["simulated_time"])
 
 
 tables = {Path(p).stem: xr.load_dataset(p) for p in snakemake.input.tables}
 costs = {}
 for region, amplitude, ratio, simulated, path, run_file in snakemake.params.runs.values():
     if Path(path).exists():
-        cpu, rss = _benchmark(path)
-        costs[(region, amplitude, ratio)] = (cpu / simulated, rss, _work(run_file))
+        bench_cpu, bench_wall, rss = _benchmark(path)
+        attrs, work = _run(run_file)
+        cpu, source = run_cpu_seconds(attrs, bench_cpu, bench_wall)
+        if source != "benchmark":
+            logging.info("%s %s: %.1f CPU s (%s; its last job's benchmark %.1f)", region, Path(run_file).name,
+                         cpu, source, bench_cpu)
+        costs[(region, amplitude, ratio)] = (cpu / simulated, rss, work)
     else:
         logging.warning("no benchmark file %s: its cost is NaN", path)
 table = convergence_table(tables, costs, probe=snakemake.params.probe)

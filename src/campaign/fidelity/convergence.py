@@ -7,8 +7,9 @@ table built here has one row per (region, scene):
 - ``eta_max_mean`` / ``eta_max_std`` / ``regime`` at the study's probe, from the region's table,
   and ``bounds_broken``: the stated stability bounds the run broke (campaign.analysis.bounds;
   empty for theory runs), so that a point from a run that gained energy is not read unflagged;
-- ``cost``: CPU seconds per simulated second and ``peak_memory`` (MB) of the run, from the
-  Snakemake benchmark file of the run (``cpu_time``, ``max_rss``); ``work``: fluid particles x
+- ``cost``: CPU seconds per simulated second and ``peak_memory`` (MB) of the run: the CPU seconds
+  of all its sessions (``run_cpu_seconds``: a resumed run's Snakemake benchmark holds its last
+  job only), the peak memory from the benchmark (``max_rss``); ``work``: fluid particles x
   right-hand-side evaluations per simulated second (SPH runs, from the run file), the cost that
   does not depend on the machine or its load (NaN for theory runs);
 - ``error_finest``: relative difference to the finest resolution of the resolution series
@@ -26,14 +27,14 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import xarray as xr
 
 from campaign.errors import InputError
 
-__all__ = ["Richardson", "richardson", "RESOLUTION_REGION", "convergence_table"]
+__all__ = ["Richardson", "richardson", "RESOLUTION_REGION", "run_cpu_seconds", "convergence_table"]
 
 RESOLUTION_REGION = re.compile(r"^n(?P<resolution>\d+)_(?P<suffix>\w+)$")
 """Region names of the resolution series: ``n<N>_<suffix>`` (suffix: the scene group)."""
@@ -46,6 +47,28 @@ class Richardson:
     order: float
     extrapolated: float
     ratio: float
+
+
+def run_cpu_seconds(attrs: Mapping[str, Any], benchmark_cpu: float, benchmark_wall: float) -> tuple[float, str]:
+    """CPU seconds a run cost over all its sessions, and where the figure comes from.
+
+    ``attrs``: the run file's attributes (empty for a run with no file); ``benchmark_cpu`` and
+    ``benchmark_wall``: the Snakemake benchmark's ``cpu_time`` and ``s`` (s) of the run's last job.
+    A run resumed from a checkpoint (``resumed_from_time`` > 0) ran in several jobs, and the
+    benchmark holds the last one only (at N = 40 it read 36 instead of about 160 CPU s per
+    simulated second). The run file's ``cpu_time`` counts every session (campaign.runner.sph);
+    a resumed run file written before that was recorded is estimated as its all-session
+    ``wall_time`` times the last job's CPU share (benchmark CPU over benchmark wall seconds).
+    Returns (CPU s, "run file" | "estimated from the wall time" | "benchmark").
+    """
+    cpu = float(attrs.get("cpu_time", math.nan))
+    if math.isfinite(cpu):
+        return cpu, "run file"
+    resumed = float(attrs.get("resumed_from_time", 0.0)) > 0.0
+    wall = float(attrs.get("wall_time", math.nan))
+    if resumed and math.isfinite(wall) and benchmark_wall > 0.0:
+        return wall * benchmark_cpu / benchmark_wall, "estimated from the wall time"
+    return float(benchmark_cpu), "benchmark"
 
 
 def richardson(resolutions: Sequence[int], values: Sequence[float]) -> Richardson:
