@@ -8,7 +8,7 @@
 # Cost: an SPH run scales like N^3; N = 20 takes minutes per 30 periods on one core, so this
 # campaign (N up to 80, 104 periods) is hours to days: run it on a cluster (workflow/profiles/slurm).
 #   snakemake convergence --profile workflow/profiles/slurm --configfile config/convergence-full.yaml
-# config/convergence.yaml is the affordable version measured on 2 cores (N <= 40 and one N = 80 run, 16 periods: too short for a regime label).
+# config/convergence.yaml is the affordable version measured on 2 cores (N <= 40, 16 periods: too short for a regime label).
 name: convergence-full
 periods: 104             # forcing periods: the WEFD window is the last 24, the fewest the regime
                          # classifier takes (analysis.regimes min_periods), so each row has a label
@@ -41,6 +41,8 @@ regions:
   - {name: noskin_a03, model: sph, resolution: 40, numerics: {neighbour_skin: 0.0}, amplitude: 0.03, period_ratio: 0.867}
   - {name: nocap_a01, model: sph, resolution: 40, numerics: {c_delta_cap: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: nocap_a03, model: sph, resolution: 40, numerics: {c_delta_cap: 0.0}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: balanced_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: balanced_a03, model: sph, resolution: 40, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
   # --- the theory models and the automatic fidelity choice on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: modal_a03, model: modal, numerics: {damping: 0.01}, amplitude: 0.03, period_ratio: 0.867}

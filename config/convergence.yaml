@@ -1,17 +1,17 @@
-# The speed-accuracy study of issue 7, sized to run on 2 cores in about two hours, plus about one
-# hour for its one N = 80 run (the third-mode scene, on both cores)
-# (config/convergence-full.yaml is the complete study, N up to 80 and 104 periods, for a cluster).
+# The speed-accuracy study of issue 7, sized for 2 cores: about two hours with --cores 2 when a
+# one-thread N = 40 run costs 40 CPU s per simulated second, twice that on a slower host
+# (config/convergence-full.yaml is the complete study, N up to 80, the balanced law at N = 40 and
+# 104 periods, for a cluster).
 # nocap_a01 is the reference study's uncapped dynamic density diffusion (sph.settings c_delta_cap);
-# balanced10_*, balanced_* and balanced40_a01 the shifting law that moves no mass net (sph.settings
-# SHIFTING_LAWS) on every scene at N = 10 and 20 and on the A/L = 0.01 scenes at N = 40 (about 55
-# more core-minutes).
+# balanced10_* and balanced_* the shifting law that moves no mass net (sph.settings SHIFTING_LAWS)
+# on every scene at N = 10 and 20.
 # Scenes: A/L = 0.01 at T/T1 = 1.5 (linear regime), 1.044 (resonant peak), 0.55 (third mode);
 #         A/L = 0.03 at T/T1 = 0.867 (violent).
 # Protocol: 16 forcing periods from rest, the WEFD point from the maxima of the last 8. That is
 # shorter than the reference study's window (about 80 periods of transient): the numbers measure the
 # numerics on one fixed protocol, not the converged WEFD of each scene.
-# Regions: n<N>_a01 / n<N>_a03 are the resolution series with the reference settings (N = 10, 20, 40,
-# and 80 at T/T1 = 0.55 only; the violent scene stops at 20); each knob region changes one setting at N = 20 on the two cheap
+# Regions: n<N>_a01 / n<N>_a03 are the resolution series with the reference settings (N = 10, 20, 40;
+# the violent scene stops at 20); each knob region changes one setting at N = 20 on the two cheap
 # scenes (T/T1 = 0.55 and 1.5): its error against n20_a01 isolates the knob.
 #   snakemake convergence --cores 2 --configfile config/convergence.yaml
 name: convergence
@@ -27,7 +27,6 @@ regions:
   - {name: n20_a01, model: sph, resolution: 20, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: n20_a03, model: sph, resolution: 20, amplitude: 0.03, period_ratio: 0.867}
   - {name: n40_a01, model: sph, resolution: 40, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
-  - {name: n80_a01, model: sph, resolution: 80, threads: 2, amplitude: 0.01, period_ratio: 0.55}
   # --- one knob at a time against n20_a01 ---
   - {name: verlet_a01, model: sph, resolution: 20, numerics: {integrator: verlet}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   - {name: antuono_a01, model: sph, resolution: 20, numerics: {density_diffusion: antuono}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
@@ -35,12 +34,11 @@ regions:
   - {name: nocap_a01, model: sph, resolution: 20, numerics: {c_delta_cap: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   - {name: noles_a01, model: sph, resolution: 20, numerics: {les: false, van_driest: false}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   - {name: noshift_a01, model: sph, resolution: 20, numerics: {shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
-  # --- the balanced shifting law on every scene, at N = 10, 20 and 40 (a candidate default) ---
+  # --- the balanced shifting law on every scene, at N = 10 and 20 (a candidate default) ---
   - {name: balanced10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
   - {name: balanced_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
-  - {name: balanced40_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: noskin_a01, model: sph, resolution: 20, numerics: {neighbour_skin: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   # --- the theory models and the automatic fidelity choice (SPH ceiling N = 20) on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
