@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from campaign.analysis.bounds import BOUNDS, energy_budget, run_bounds
+from campaign.analysis.bounds import BOUNDS, bound_violations, energy_budget, run_bounds
 from campaign.io.runfile import read_diagnostics, read_run, scene_from_attrs, settings_from_attrs
 from campaign.sph import Simulation, SPHSettings
 
@@ -43,7 +43,7 @@ def report(path: str, stretch: float) -> None:
     row = run_bounds(d, ds["eta"].values, fluid_mass=float(np.sum(start.mass)), gravity=scene.gravity,
                      dr=start.model.dr, tank_length=scene.tank.length, still=scene.sway.amplitude_ratio == 0.0,
                      particles_start=n, particles_end=n, particles_outside=0)
-    broken = row["bounds_broken"].split(";")
+    broken = bound_violations(row)
     print(f"{path}: status {ds.attrs['status']}, {t[-1]:.1f} s simulated, N = {settings.resolution}, "
           f"{start.n_fluid} fluid particles, {int(ds.attrs['steps'])} steps, "
           f"{float(ds.attrs['wall_time']) / 3600:.2f} h wall")

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from campaign.analysis.bounds import NONE_BROKEN, run_bounds
+from campaign.analysis.bounds import broke_a_bound, run_bounds
 from campaign.config import RunConfig, RunControls
 from campaign.errors import CheckpointError, SolverDivergence
 from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_for, write_checkpoint
@@ -190,7 +190,7 @@ def _bounds(sim: Any, eta: np.ndarray, diagnostics: dict[str, np.ndarray]) -> di
     row = run_bounds(diagnostics, eta, fluid_mass=float(np.sum(sim.mass)), gravity=sim.scene.gravity, dr=m.dr,
                      tank_length=m.length, still=still,
                      particles_start=sim.n_fluid, particles_end=sim.n_fluid, particles_outside=outside)
-    if row["bounds_broken"] != NONE_BROKEN:
+    if broke_a_bound(row["bounds_broken"]):
         log.warning("the run broke the stated stability bounds %s (energy budget %+.3g of its scale, volume "
                     "drift %+.3g, density deviation %.3g): its numbers are kept and flagged (bounds_broken)",
                     row["bounds_broken"], row["energy_budget_fraction"], row["volume_drift"],
