@@ -43,6 +43,13 @@ regions:
   - {name: nocap_a03, model: sph, resolution: 40, numerics: {c_delta_cap: 0.0}, amplitude: 0.03, period_ratio: 0.867}
   - {name: balanced_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced_a03, model: sph, resolution: 40, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
+  # --- the shifting law with its velocity scale read from the flow: a resolution series of its own ---
+  - {name: flow20_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flow20_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_flow}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: flow_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flow_a03, model: sph, resolution: 40, numerics: {shifting: sun2019_flow}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: flow80_a01, model: sph, resolution: 80, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flow80_a03, model: sph, resolution: 80, numerics: {shifting: sun2019_flow}, amplitude: 0.03, period_ratio: 0.867}
   # --- the theory models and the automatic fidelity choice on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: modal_a03, model: modal, numerics: {damping: 0.01}, amplitude: 0.03, period_ratio: 0.867}

@@ -4,7 +4,8 @@
 # 104 periods, for a cluster).
 # nocap_a01 is the reference study's uncapped dynamic density diffusion (sph.settings c_delta_cap);
 # balanced10_* and balanced_* the shifting law that moves no mass net (sph.settings SHIFTING_LAWS)
-# on every scene at N = 10 and 20.
+# on every scene at N = 10 and 20; flow10_*, flow_* and flow40_a01 the shifting law whose velocity
+# scale is read from the flow (sun2019_flow), a resolution series of its own at N = 10, 20, 40.
 # Scenes: A/L = 0.01 at T/T1 = 1.5 (linear regime), 1.044 (resonant peak), 0.55 (third mode);
 #         A/L = 0.03 at T/T1 = 0.867 (violent).
 # Protocol: 16 forcing periods from rest, the WEFD point from the maxima of the last 8. That is
@@ -39,6 +40,12 @@ regions:
   - {name: balanced10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
   - {name: balanced_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
+  # --- the shifting law with its velocity scale read from the flow (sph.settings SHIFTING_LAWS) ---
+  - {name: flow10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flow10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_flow}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: flow_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flow_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_flow}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: flow40_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_flow}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: noskin_a01, model: sph, resolution: 20, numerics: {neighbour_skin: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   # --- the theory models and the automatic fidelity choice (SPH ceiling N = 20) on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}

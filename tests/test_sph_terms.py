@@ -197,3 +197,29 @@ def test_balanced_shifting_moves_no_mass_net():
     np.testing.assert_allclose(shift, np.broadcast_to(shift[0], shift.shape), rtol=0, atol=1e-12 * speed)
     share = np.sum(st.mass[moved]) / np.sum(st.mass)
     np.testing.assert_allclose(shift[0], -net / share, rtol=1e-9, atol=1e-15)
+
+
+def test_flow_law_scales_the_shift_with_the_largest_speed():
+    """Jittered lattice, one particle moving at speed s, the rest at rest (dx - u is the shift):
+    the flow law's shift is Sun 2019's times min(s, U_max) / U_max, particle for particle, so it
+    vanishes in still water and equals Sun 2019's once the flow reaches U_max."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+    u_max = SPHSettings().velocity_scale
+
+    def shift(law, speed):
+        model = Model.build(scene, SPHSettings.preset("reference", resolution=N, shifting=law))
+        st = lattice(model, RHO0)
+        rng = np.random.default_rng(11)
+        st.x += 0.1 * model.dr * rng.uniform(-1.0, 1.0, st.x.size)
+        st.y += 0.1 * model.dr * rng.uniform(-1.0, 1.0, st.y.size)
+        st.u[st.u.size // 2] = speed
+        out = evaluate_lattice(model, st.x, st.y, st.u, st.v, st.rho, st.mass)
+        return np.c_[out.dx - st.u, out.dy - st.v]
+
+    reference = shift("sun2019", 0.0)
+    assert np.abs(reference).max() > 1e-3 * u_max  # the jitter is shifted
+    assert np.abs(shift("sun2019_flow", 0.0)).max() == 0.0
+    for speed in (0.05, 0.5):
+        np.testing.assert_allclose(shift("sun2019_flow", speed), reference * speed / u_max,
+                                   rtol=1e-9, atol=1e-12 * u_max)
+    np.testing.assert_allclose(shift("sun2019_flow", 2.0 * u_max), reference, rtol=1e-9, atol=1e-12 * u_max)

@@ -77,6 +77,7 @@ class Model:
         prm[sweeps.P_HEIGHT] = tank.height
         prm[sweeps.P_HS] = support / 3.0
         prm[sweeps.P_NUDCAP] = settings.c_delta_cap * h * c0
+        prm[sweeps.P_USCALE] = settings.velocity_scale
         sw = np.zeros(sweeps.N_SW, np.int64)
         sw[sweeps.S_DIFF] = sweeps.DIFFUSION_CODES[settings.density_diffusion]
         sw[sweeps.S_LES] = int(settings.les)

@@ -43,6 +43,8 @@ SHIFTING_LAWS = {
     "none": "particles move with the fluid velocity",
     "sun2019": "Sun et al. 2019 shifting velocity with the free-surface projection (sph-method.md 5)",
     "sun2019_balanced": "sun2019 less its mass-weighted mean over the freely shifted particles: shifting moves no mass net",
+    "sun2019_flow": "sun2019 with U_max read from the flow at each evaluation, min(max|u|, velocity_scale): "
+                    "the shift scales with the motion (Sun 2019's Ma; the delta+ code's variable_umax)",
 }
 
 SURFACE_SHIFTING = {
@@ -114,6 +116,9 @@ class SPHSettings:
     coefficient and exponent, and the clip of |du| in units of U_max. "sun2019_balanced" removes
     the net sum(m du) from the particles no free-surface rule touched (terms.shifting.balance):
     with fixed masses a net shift moves mass, and in still water it lifts the centre of mass.
+    "sun2019_flow" reads U_max of C_sh and of the clip from the flow at each evaluation,
+    min(max|u|, velocity_scale) (terms.shifting.flow_speed_ratio): Sun 2019's Ma = U_max / c0 is
+    the flow's Mach number, and the a-priori 2 m/s overshifts quiet scenes by tens of times.
     quasi_lagrangian: keep the shifting (ALE) terms in continuity and momentum.
     free_surface_projection: apply the free-surface rule to the shifting (sph-method.md 5.2), and
     surface_shifting: which rule (a key of SURFACE_SHIFTING) in the band lambda <= 0.75 or flagged.

@@ -33,8 +33,8 @@ from campaign.sph.terms.continuity import (
 )
 from campaign.sph.terms.les import eddy_viscosity, strain_rate_norm, van_driest
 from campaign.sph.terms.momentum import VISCOUS_K, pressure_pair, ql_momentum_pair, viscous_pair
-from campaign.sph.terms.shifting import (BAND_OFF, LAW_BALANCED, balance, band_rule, in_band, shift_rule,
-                                         shift_weight)
+from campaign.sph.terms.shifting import (BAND_OFF, LAW_BALANCED, LAW_FLOW, balance, band_rule, flow_speed_ratio,
+                                         in_band, shift_rule, shift_weight)
 from campaign.sph.walls import fill_extended
 
 __all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES", "MODE_ALL", "MODE_CONTINUITY", "MODE_MOMENTUM"]
@@ -42,8 +42,8 @@ __all__ = ["evaluate", "N_PRM", "N_SW", "DIFFUSION_CODES", "MODE_ALL", "MODE_CON
 # float parameters
 P_H, P_R, P_RHO0, P_C0, P_NU, P_DELTA, P_CDELTA, P_CS, P_VDA, P_FILTER = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 P_ALPHA, P_RT, P_WDR, P_CSH, P_CLIP, P_LENGTH, P_HEIGHT, P_HS = 10, 11, 12, 13, 14, 15, 16, 17
-P_NUDCAP = 18
-N_PRM = 19
+P_NUDCAP, P_USCALE = 18, 19
+N_PRM = 20
 # switches
 S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT, S_VP = 0, 1, 2, 3, 4, 5, 6, 7, 8
 N_SW = 9
@@ -99,6 +99,9 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     shifting = sw[S_SHIFT] != 0
     balanced = sw[S_SHIFT] == LAW_BALANCED
     ql = sw[S_QL] != 0
+    shift_scale = flow_speed_ratio(u, v, n, prm[P_USCALE]) if sw[S_SHIFT] == LAW_FLOW else 1.0
+    csh = prm[P_CSH] * shift_scale
+    clip = prm[P_CLIP] * shift_scale
     X = np.empty(nt)
     Y = np.empty(nt)
     U = np.empty(nt)
@@ -221,7 +224,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
                     break
         surface[i] = fs
         if shifting:
-            DUX[i], DUY[i] = shift_rule(-prm[P_CSH] * shx, -prm[P_CSH] * shy, prm[P_CLIP], lmin,
+            DUX[i], DUY[i] = shift_rule(-csh * shx, -csh * shy, clip, lmin,
                                         fs == 1, nx, ny, sw[S_FSP])
             if balanced and (sw[S_FSP] == BAND_OFF or not in_band(lmin, fs == 1)):
                 FREE[i] = 1

@@ -5,6 +5,7 @@ du_i = -C_sh sum [1 + R_t (W_ij / W(dr))^n_t] grad_i W V_j, C_sh = 2h U_max (m^2
 0.4 <= lambda <= 0.75 or flagged (the free-surface band) -> by the band rule, ``BAND_TANGENTIAL``:
 the tangential part only (I - n n) du (Sun 2019), or ``BAND_NONE``: du = 0; otherwise unchanged.
 The balanced law then removes the net sum(m du) from the particles no rule touched (``balance``).
+The flow law scales C_sh and the clip by min(max|u|, U_max) / U_max (``flow_speed_ratio``).
 """
 
 from __future__ import annotations
@@ -15,12 +16,13 @@ from numba import njit
 
 __all__ = ["LAW_CODES", "LAW_OFF", "LAW_SUN2019", "LAW_BALANCED", "SHIFT_ZERO_LAMBDA", "SHIFT_PROJECT_LAMBDA",
            "BAND_OFF", "BAND_TANGENTIAL", "BAND_NONE", "RULE_CODES", "shift_weight", "in_band", "shift_rule", "band_rule",
-           "balance", "tangential"]
+           "balance", "tangential", "flow_speed_ratio"]
 
-LAW_OFF, LAW_SUN2019, LAW_BALANCED = 0, 1, 2
-"""Shifting laws (settings.SHIFTING_LAWS): none, Sun 2019, and Sun 2019 balanced (``balance``)."""
+LAW_OFF, LAW_SUN2019, LAW_BALANCED, LAW_FLOW = 0, 1, 2, 3
+"""Shifting laws (settings.SHIFTING_LAWS): none, Sun 2019, Sun 2019 balanced (``balance``), and
+Sun 2019 with its velocity scale read from the flow (``flow_speed_ratio``)."""
 
-LAW_CODES = {"none": LAW_OFF, "sun2019": LAW_SUN2019, "sun2019_balanced": LAW_BALANCED}
+LAW_CODES = {"none": LAW_OFF, "sun2019": LAW_SUN2019, "sun2019_balanced": LAW_BALANCED, "sun2019_flow": LAW_FLOW}
 """Law name -> code."""
 
 SHIFT_ZERO_LAMBDA = 0.4
@@ -114,3 +116,22 @@ def tangential(dux, duy, nx, ny):
     """(I - n n) du: the part of the shift along the surface of unit normal n (m/s)."""
     dn = dux * nx + duy * ny
     return dux - dn * nx, duy - dn * ny
+
+
+@njit(cache=True)
+def flow_speed_ratio(u, v, n, u_scale):
+    """min(max_i |u_i|, U_max) / U_max over the first ``n`` (fluid) particles: the factor by which
+    the flow law scales the a-priori C_sh = 2h U_max and the clip (dimensionless, 0 ... 1).
+
+    Why: Sun et al. 2019 write C_sh = Ma (2h) c0 with Ma = U_max / c0 the flow's Mach number.
+    With the a-priori U_max (2 m/s by default, the c0 rule's) the shift in still water or in the
+    linear scene (|u| of a few cm/s) is some 40 times what the motion disorders, and it lifts
+    the column (README, "Stability at the extremes"). Read from the flow, the shift shrinks with
+    the motion; capped at U_max it is never stronger than the a-priori law.
+    """
+    m2 = 0.0
+    for i in range(n):
+        s2 = u[i] * u[i] + v[i] * v[i]
+        if s2 > m2:
+            m2 = s2
+    return min(math.sqrt(m2), u_scale) / u_scale
