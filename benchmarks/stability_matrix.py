@@ -19,6 +19,10 @@ cfl-acoustic-0.6 (energy +0.003, level 0.003 dr) and 1.5, fill-0.1, fill-0.6, st
 c0-below and c0-far-below (the rule at t = 2.96 s and 0), cfl-diffusion-0.1 (time-step floor,
 t = 3.49 s) and cfl-diffusion-0.2 (the rule at t = 0.73 s); violated: still-300s (energy gain
 0.82, level 0.022 dr: particle shifting packs the surface band, benchmarks/still_water_lift.py).
+2026-12-16 (solver of 962f39d, one thread beside two others): ``--only still-300s --only forced-300s
+--numerics '{"shifting": "sun2019_flow"}'``: still-300s stable (energy -0.015, level 0.0024 dr,
+947 s wall), forced-300s violated (energy +0.41, 1117 s); ``--only forced-300s --numerics
+'{"shifting": "none"}'``: stable (energy +0.011, 872 s).
 """
 
 from __future__ import annotations

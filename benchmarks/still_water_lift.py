@@ -24,6 +24,8 @@ quasi_lagrangian false +0.007 dr (volume +0.19 %), density_diffusion molteni: th
 (+2.4 dr, volume -0.56 %).
 2026-12-15 (solver of 05da24e, beside a two-thread run), 300 s at N = 10: shifting
 sun2019_balanced lift +0.043 dr, energy budget +0.439 (the reference: +0.080 dr, +0.82).
+2026-12-16 (solver of 962f39d, beside two N = 40 runs), N = 10, shifting sun2019_flow: 50 s lift
+-0.0003 dr, top band 29 -> 29, budget -0.002; 100 s (411 s wall) -0.0027 dr, 29 -> 29, -0.027.
 """
 
 from __future__ import annotations
