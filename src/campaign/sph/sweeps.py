@@ -99,7 +99,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     shifting = sw[S_SHIFT] != 0
     balanced = sw[S_SHIFT] == LAW_BALANCED
     ql = sw[S_QL] != 0
-    shift_scale = flow_speed_ratio(u, v, n, prm[P_USCALE]) if sw[S_SHIFT] == LAW_FLOW else 1.0
+    shift_scale = flow_speed_ratio(u, v, prm[P_USCALE]) if sw[S_SHIFT] == LAW_FLOW else 1.0
     csh = prm[P_CSH] * shift_scale
     clip = prm[P_CLIP] * shift_scale
     X = np.empty(nt)

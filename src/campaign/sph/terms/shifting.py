@@ -119,18 +119,18 @@ def tangential(dux, duy, nx, ny):
 
 
 @njit(cache=True)
-def flow_speed_ratio(u, v, n, u_scale):
-    """min(max_i |u_i|, U_max) / U_max over the first ``n`` (fluid) particles: the factor by which
-    the flow law scales the a-priori C_sh = 2h U_max and the clip (dimensionless, 0 ... 1).
+def flow_speed_ratio(u, v, u_scale):
+    """min(max_i |u_i|, U_max) / U_max over the fluid velocities ``u``, ``v`` (m/s): the factor by
+    which the flow law scales the a-priori C_sh = 2h U_max and the clip (dimensionless, 0 ... 1).
 
     Why: Sun et al. 2019 write C_sh = Ma (2h) c0 with Ma = U_max / c0 the flow's Mach number.
     With the a-priori U_max (2 m/s by default, the c0 rule's) the shift in still water or in the
-    linear scene (|u| of a few cm/s) is some 40 times what the motion disorders, and it lifts
+    linear scene (max|u| 0.02-0.07 m/s at T/T1 = 1.5, A/L = 0.01) is 30 to 80 times the flow law's, and it lifts
     the column (README, "Stability at the extremes"). Read from the flow, the shift shrinks with
     the motion; capped at U_max it is never stronger than the a-priori law.
     """
     m2 = 0.0
-    for i in range(n):
+    for i in range(u.size):
         s2 = u[i] * u[i] + v[i] * v[i]
         if s2 > m2:
             m2 = s2
