@@ -14,9 +14,9 @@ import math
 
 from numba import njit
 
-__all__ = ["LAW_CODES", "LAW_OFF", "LAW_SUN2019", "LAW_BALANCED", "SHIFT_ZERO_LAMBDA", "SHIFT_PROJECT_LAMBDA",
-           "BAND_OFF", "BAND_TANGENTIAL", "BAND_NONE", "RULE_CODES", "shift_weight", "in_band", "shift_rule", "band_rule",
-           "balance", "tangential", "flow_speed_ratio"]
+__all__ = ["LAW_CODES", "LAW_OFF", "LAW_SUN2019", "LAW_BALANCED", "LAW_FLOW", "SHIFT_ZERO_LAMBDA",
+           "SHIFT_PROJECT_LAMBDA", "BAND_OFF", "BAND_TANGENTIAL", "BAND_NONE", "RULE_CODES", "shift_weight",
+           "in_band", "shift_rule", "band_rule", "balance", "tangential", "flow_speed_ratio"]
 
 LAW_OFF, LAW_SUN2019, LAW_BALANCED, LAW_FLOW = 0, 1, 2, 3
 """Shifting laws (settings.SHIFTING_LAWS): none, Sun 2019, Sun 2019 balanced (``balance``), and
