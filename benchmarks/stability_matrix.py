@@ -34,6 +34,12 @@ with fixed masses (ten stable, five stopped on the same named reasons).
 with ``'{"shifting": "sun2019_flow", "mass_flux": true}'`` (14 minutes): A0.05-T1, A0.05-T0.5 and
 c0-limit violated on the mass bound (0.64, 0.71, 0.67), the rest as before; ``--only
 still-300s-mass-flux``: stable (+0.011, mass deviation 0.36, 1251 s).
+2026-12-17 (solver of bab46d7, one thread beside another run): ``--only forced-300s-mass-flux
+--numerics '{"cfl_acoustic": 0.3}'``: violated (+0.137, mass deviation 0.557, 1612 s; +0.134 at the
+default 0.6), so the reference law's remainder is not the time step's. ``--only forced-300s --only
+still-300s --numerics '{"shifting": "sun2019_flow", "mass_flux": true}'`` with a throw-away
+relaxation of the masses toward their start masses (tau = 3 s): forced-300s violated (+0.354, mass
+deviation 0.007, 832 s), still-300s stable (-0.015, 878 s): bounding the masses gives the gain back.
 """
 
 from __future__ import annotations
