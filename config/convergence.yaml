@@ -7,7 +7,8 @@
 # on every scene at N = 10 and 20; flow10_*, flow_* and flow40_a01 the shifting law whose velocity
 # scale is read from the flow (sun2019_flow), a resolution series of its own at N = 10, 20, 40;
 # massflux* the reference law with the masses carrying the shift's flux (mass_flux) at N = 10, 20,
-# flowmass* the flow law with it at N = 10, 20, 40.
+# flowmass* the flow law with it at N = 10, 20, 40; flowband* the same with the free-surface band
+# unshifted (surface_shifting: none), which slows the masses' drift (README) at N = 10, 20.
 # Scenes: A/L = 0.01 at T/T1 = 1.5 (linear regime), 1.044 (resonant peak), 0.55 (third mode);
 #         A/L = 0.03 at T/T1 = 0.867 (violent).
 # Protocol: 16 forcing periods from rest, the WEFD point from the maxima of the last 8. That is
@@ -58,6 +59,10 @@ regions:
   - {name: flowmass_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: flowmass_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.03, period_ratio: 0.867}
   - {name: flowmass40_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flowband10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_flow, mass_flux: true, surface_shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flowband10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_flow, mass_flux: true, surface_shifting: none}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: flowband_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_flow, mass_flux: true, surface_shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: flowband_a03, model: sph, resolution: 20, numerics: {shifting: sun2019_flow, mass_flux: true, surface_shifting: none}, amplitude: 0.03, period_ratio: 0.867}
   - {name: noskin_a01, model: sph, resolution: 20, numerics: {neighbour_skin: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   # --- the theory models and the automatic fidelity choice (SPH ceiling N = 20) on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}

@@ -107,6 +107,9 @@ CASES: dict[str, StabilityCase] = {
     "forced-300s": StabilityCase("A/L = 0.01 at T/T1 = 1.5 for 300 s: the record length with forcing, in the linear "
                                  "regime, where the motion's energy is smallest against a drift of the numerics",
                                  0.01, 1.5, duration=300.0),
+    "violent-300s": StabilityCase("A/L = 0.03 at T/T1 = 0.867 for 300 s: the record length in the study's violent "
+                                  "scene, where the masses carrying the shift's flux drift fastest", 0.03, 0.867,
+                                  duration=300.0),
     "still-noshift": StabilityCase("control of still-300s: the same 300 s with particle shifting off, to tell "
                                    "the shifting's share of an energy or level drift", 0.0, 1.0,
                                    numerics={"shifting": "none"}, duration=300.0),
