@@ -40,6 +40,9 @@ default 0.6), so the reference law's remainder is not the time step's. ``--only 
 still-300s --numerics '{"shifting": "sun2019_flow", "mass_flux": true}'`` with a throw-away
 relaxation of the masses toward their start masses (tau = 3 s): forced-300s violated (+0.354, mass
 deviation 0.007, 832 s), still-300s stable (-0.015, 878 s): bounding the masses gives the gain back.
+With ``'{"shifting": "sun2019_flow", "mass_flux": true, "surface_shifting": "none"}'`` (solver of
+70c9e1d): forced-300s stable (+0.022, mass deviation 0.27, 897 s), still-300s stable (-0.011, 0.021,
+909 s), the fifteen short cases as with fixed masses (mass deviation at most 0.27, A0.05-T1).
 """
 
 from __future__ import annotations
