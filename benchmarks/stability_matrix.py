@@ -42,7 +42,9 @@ relaxation of the masses toward their start masses (tau = 3 s): forced-300s viol
 deviation 0.007, 832 s), still-300s stable (-0.015, 878 s): bounding the masses gives the gain back.
 With ``'{"shifting": "sun2019_flow", "mass_flux": true, "surface_shifting": "none"}'`` (solver of
 70c9e1d): forced-300s stable (+0.022, mass deviation 0.27, 897 s), still-300s stable (-0.011, 0.021,
-909 s), the fifteen short cases as with fixed masses (mass deviation at most 0.27, A0.05-T1).
+909 s), the fifteen short cases as with fixed masses (mass deviation at most 0.27, A0.05-T1),
+violent-300s violated on the mass bound (0.612, energy -0.99, 353 reflections, 784 s); ``--only
+violent-300s`` with the reference: stable (energy -0.99, density 0.0107, 14 reflections, 791 s).
 """
 
 from __future__ import annotations
