@@ -10,7 +10,7 @@ and the share of samples at which each time-step bound was active.
 (workflow/rules/stability.smk) runs the same cases as Snakemake jobs.
 
     NUMBA_NUM_THREADS=1 python benchmarks/stability_matrix.py [--resolution 10] [--periods 8] [--only NAME] \
-        [--max-wall 1800] [--json rows.json] [--numerics '{"shifting": "sun2019_balanced"}']
+        [--max-wall 1800] [--json rows.json] [--numerics '{"shifting": "sun2019_balanced"}'] [--physics auto]
 
 Measured (N = 10, 8 periods, one thread beside another run, 8.5 minutes, solver of 2ba41ee: vicinity
 unshifted, wall crossings reflected): stable: resonant, A0.05-T1 (2 reflections), A0.05-T0.5
@@ -54,7 +54,7 @@ import json
 import math
 
 from campaign.cli.options import json_object
-from campaign.fidelity.stability import CASES, run_case
+from campaign.fidelity.stability import CASES, PHYSICS_MODES, run_case
 
 
 def _line(row: dict) -> str:
@@ -70,7 +70,7 @@ def _line(row: dict) -> str:
             f"max |rho/rho0-1| {num('max_density_deviation', '.3g')}; volume drift {num('volume_drift', '.2e')}; "
             f"energy budget {num('energy_budget_fraction', '.3g')}; still level {num('still_level_drift', '.3g')} dr; "
             f"mass deviation {num('mass_deviation', '.3g')}; "
-            f"max y/H {num('max_height_ratio', '.2f')}; dt by {row['dt_limited_by']}")
+            f"max y/H {num('max_height_ratio', '.2f')}; dt by {row['dt_limited_by']}; {row['physics']}")
 
 
 def main() -> None:
@@ -83,11 +83,13 @@ def main() -> None:
     p.add_argument("--numerics", type=json_object, default="{}", help="JSON object of SPH settings over the "
                    "reference preset for every case (a case's own settings win), e.g. "
                    "'{\"shifting\": \"sun2019_balanced\"}'")
+    p.add_argument("--physics", choices=PHYSICS_MODES, default="reference", help="the terms every case runs with: "
+                   "'reference' (every term on) or 'auto' (LES and shifting follow the scene, as fidelity: auto)")
     args = p.parse_args()
     rows = []
     for name in args.only or CASES:
         rows.append(run_case(name, resolution=args.resolution, periods=args.periods, max_wall=args.max_wall,
-                             numerics=args.numerics))
+                             numerics=args.numerics, physics=args.physics))
         print(_line(rows[-1]), flush=True)
         if args.json:
             with open(args.json, "w") as fh:

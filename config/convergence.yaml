@@ -37,7 +37,12 @@ regions:
   - {name: molteni_a01, model: sph, resolution: 20, numerics: {density_diffusion: molteni}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   - {name: nocap_a01, model: sph, resolution: 20, numerics: {c_delta_cap: 0.0}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   - {name: noles_a01, model: sph, resolution: 20, numerics: {les: false, van_driest: false}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
-  - {name: noshift_a01, model: sph, resolution: 20, numerics: {shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
+  - {name: noshift_a01, model: sph, resolution: 20, numerics: {shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: noshift_a03, model: sph, resolution: 20, numerics: {shifting: none}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: noshift10_a01, model: sph, resolution: 10, numerics: {shifting: none}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: noshift10_a03, model: sph, resolution: 10, numerics: {shifting: none}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: quiet10_a01, model: sph, resolution: 10, numerics: {shifting: none, les: false, van_driest: false}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
+  - {name: quiet_a01, model: sph, resolution: 20, numerics: {shifting: none, les: false, van_driest: false}, amplitude: 0.01, period_ratio: [0.55, 1.5]}
   # --- the balanced shifting law on every scene, at N = 10 and 20 (a candidate default) ---
   - {name: balanced10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}

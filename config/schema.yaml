@@ -159,3 +159,4 @@ properties:
         default: all
       max_wall: {description: "wall-clock seconds per case before it ends as 'not finished'", type: number, exclusiveMinimum: 0, default: 1800}
       threads: {description: "threads per case job", type: integer, minimum: 1, maximum: 256, default: 1}
+      physics: {description: "the terms every case runs with: 'reference' (every term on) or 'auto' (LES and shifting follow the scene, as in a fidelity: auto campaign; campaign.fidelity.physics)", enum: [reference, auto], default: reference}

@@ -210,7 +210,7 @@ def test_les_follows_the_steepness():
     assert a_steep.settings.les is True
     base = SPHSettings.preset("reference", resolution=40)
     changed = {k for k, v in a_calm.settings.to_dict().items() if v != base.to_dict()[k]}
-    assert changed == {"les", "van_driest"}
+    assert changed == {"les", "van_driest", "shifting"}
     forced = recommend_sph(calm, scene_measures(calm), overrides={"les": True})
     assert forced.settings.les is True
     assert [a.source for a in forced.advice if a.name == "les"] == ["override"]
@@ -237,3 +237,37 @@ def test_cli_fill_depth_and_resolution_reach_the_choice(capsys):
     assert record["measures"]["critical_distance"] == pytest.approx(0.5 - 0.336801, abs=1e-5)
     assert record["resolution"] == 20
     assert record["level"] == "sph" and record["sph_advice"]["settings"]["resolution"] == 20
+
+
+def test_wave_slope_is_the_steeper_of_the_two_forced_modes():
+    """Near T3 (T/T1 = 0.52) mode 3 is the steep wave: the slope is k3 |beta3| there, k1 |beta1| at T1."""
+    near_t3 = scene_measures(Scene.from_ratios(0.01, 0.55))
+    assert near_t3.wave_slope == pytest.approx(3 * math.pi * near_t3.mode3_beta)
+    assert near_t3.wave_slope > 5 * near_t3.steepness
+    near_t1 = scene_measures(Scene.from_ratios(0.01, 1.044))
+    assert near_t1.wave_slope == pytest.approx(near_t1.steepness) and near_t1.wave_slope > 3 * math.pi * near_t1.mode3_beta
+    assert scene_measures(Scene.from_ratios(0.0, 1.0)).wave_slope == 0.0
+
+
+def test_shifting_follows_the_wave_slope():
+    """Shifting off below shifting_slope (still water, the linear scene), the base law above it;
+    LES on near T3, where the steep wave is mode 3's; an override wins."""
+    limit = DEFAULT_THRESHOLDS.shifting_slope
+    for amplitude, ratio in ((0.0, 1.0), (0.01, 1.5)):
+        scene = Scene.from_ratios(amplitude, ratio)
+        m = scene_measures(scene)
+        advice = recommend_sph(scene, m)
+        assert m.wave_slope < limit and advice.settings.shifting == "none"
+        assert [a.reason for a in advice.advice if a.name == "shifting"][0].startswith("shifting off")
+    for amplitude, ratio in ((0.01, 0.55), (0.03, 0.867), (0.01, 1.044)):
+        scene = Scene.from_ratios(amplitude, ratio)
+        m = scene_measures(scene)
+        advice = recommend_sph(scene, m)
+        assert m.wave_slope >= limit and advice.settings.shifting == SPHSettings().shifting != "none"
+        assert advice.settings.les is True  # 0.55: k1|beta1| = 0.05, but mode 3's slope is 0.30
+    calm = Scene.from_ratios(0.01, 1.5)
+    kept = recommend_sph(calm, scene_measures(calm), overrides={"shifting": "sun2019_flow"})
+    assert kept.settings.shifting == "sun2019_flow"
+    assert [a.source for a in kept.advice if a.name == "shifting"] == ["override"]
+    looser = recommend_sph(calm, scene_measures(calm), thresholds=replace(DEFAULT_THRESHOLDS, shifting_slope=0.01))
+    assert looser.settings.shifting == SPHSettings().shifting

@@ -76,3 +76,21 @@ def test_auto_options_drop_the_resolution_below_sph():
 def test_run_refuses_auto_with_from(capsys, tmp_path):
     assert main(["run", "--fidelity", "auto", "--from", str(tmp_path / "x.nc"), "--out", str(tmp_path / "y.nc")]) == 2
     assert "--fidelity" in capsys.readouterr().err
+
+
+def test_auto_sph_points_get_the_advised_terms_and_record_them():
+    """A quiet scene that still needs SPH (A/L = 0.01, T/T1 = 1.3, near 2 T2) runs without
+    shifting and LES; the caller's sph section wins; the advice is in the run-file attributes."""
+    options, numerics, attrs = auto_run_options({"model": "sph", "amplitude": 0.01, "period_ratio": 1.3,
+                                                 "resolution": 20})
+    assert options["model"] == "sph"
+    assert numerics["sph"] == {"les": False, "van_driest": False, "shifting": "none"}
+    advice = {a["name"]: a for a in json.loads(attrs["fidelity_sph_advice"])}
+    assert advice["shifting"]["source"] == "auto" and "wave slope" in advice["shifting"]["reason"]
+    _, numerics, attrs = auto_run_options({"model": "sph", "amplitude": 0.01, "period_ratio": 1.3,
+                                           "resolution": 20}, {"sph": {"shifting": "sun2019_flow"}})
+    assert numerics["sph"]["shifting"] == "sun2019_flow" and numerics["sph"]["les"] is False
+    advice = {a["name"]: a for a in json.loads(attrs["fidelity_sph_advice"])}
+    assert advice["shifting"]["source"] == "override"
+    _, numerics, _ = auto_run_options({"model": "sph", "amplitude": 0.03, "period_ratio": 0.867, "resolution": 20})
+    assert numerics["sph"] == {}  # a violent scene keeps every term of the reference preset

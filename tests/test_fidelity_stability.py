@@ -107,6 +107,7 @@ def test_stability_table_target_dry_runs_with_a_stability_section(tmp_path):
 @pytest.mark.parametrize("section, message", [
     ({"cases": ["resonant", "nope"]}, "stability.cases = 'nope'"),
     ({"resolutoin": 10}, "stability.resolutoin = 10: unknown key"),
+    ({"physics": "fast"}, "stability.physics = 'fast'"),
 ])
 def test_bad_stability_section_stops_naming_the_key(tmp_path, section, message):
     result = _dry_run(tmp_path, section)
@@ -156,6 +157,51 @@ def test_case_runs_stably_or_stops_with_a_named_reason(name):
         assert row["reason"] and 0.0 <= row["time"] < row["duration"] and row["step"] >= 0
     else:
         assert row["violated"] == "" and row["time"] == pytest.approx(row["duration"])
+
+
+def _auto_params():
+    """The cases whose auto terms differ from the reference preset's, each distinct run once (the
+    mass flux carries the shift's flux, so without shifting it is off: sph.model)."""
+    seen, names = set(), []
+    for name, case in CASES.items():
+        auto = case.settings(10, physics="auto")
+        runs = auto.replace(mass_flux=False) if auto.shifting == "none" else auto
+        key = (case.amplitude, case.period_ratio, case.fill_depth, case.tank_height, case.periods, case.duration,
+               tuple(sorted(runs.to_dict().items())))
+        if auto != case.settings(10) and key not in seen and name not in FAST:
+            seen.add(key)
+            names.append(name)
+    return names
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _auto_params())
+def test_case_with_auto_physics_runs_stably_or_stops_with_a_named_reason(name):
+    """With the terms a fidelity: auto campaign gives each scene no case breaks a stated bound: the
+    quiet long runs, which every shifting law breaks with fixed masses (KNOWN_VIOLATIONS), run
+    without shifting."""
+    row = run_case(name, resolution=10, periods=8.0, physics="auto")
+    assert row["physics"].startswith("auto:")
+    assert row["outcome"] in ("stable", "stopped"), (row["outcome"], row["reason"], row["violated"])
+    if row["outcome"] == "stable":
+        assert row["violated"] == "" and row["time"] == pytest.approx(row["duration"])
+
+
+def test_auto_physics_follows_each_case_scene_under_its_own_settings():
+    """physics="auto": the quiet cases (still water, the linear forced scene) run without shifting
+    and LES, the violent ones keep the reference terms; a case's own settings stay overrides."""
+    reference = SPHSettings.preset("reference", resolution=10)
+    for name in ("still-300s", "forced-300s", "cfl-acoustic-0.6"):
+        s = CASES[name].settings(10, physics="auto")
+        assert s.shifting == "none" and s.les is False, name
+    for name in ("violent-300s", "A0.05-T1", "A0.05-T0.5", "roof"):
+        s = CASES[name].settings(10, physics="auto")
+        assert s.shifting == reference.shifting and s.les is True, name
+    assert CASES["forced-300s-mass-flux"].settings(10, physics="auto").mass_flux is True
+    assert CASES["forced-300s"].settings(10, {"shifting": "sun2019_flow"}, physics="auto").shifting == "sun2019_flow"
+    assert CASES["forced-300s"].settings(10).shifting == reference.shifting
+    with pytest.raises(InputError, match="stability.physics"):
+        CASES["resonant"].settings(10, physics="sometimes")
 
 
 def test_matrix_wide_settings_yield_to_a_case_own():

@@ -31,6 +31,7 @@ if "stability" in config:
             resolution=STABILITY["resolution"],
             periods=STABILITY["periods"],
             max_wall=STABILITY["max_wall"],
+            physics=STABILITY["physics"],
         script:
             "../scripts/stability_case.py"
 

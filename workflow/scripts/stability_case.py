@@ -17,7 +17,7 @@ logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(lev
 numba.set_num_threads(snakemake.threads)
 
 p = snakemake.params
-row = run_case(snakemake.wildcards.case, resolution=p.resolution, periods=p.periods, max_wall=p.max_wall)
+row = run_case(snakemake.wildcards.case, resolution=p.resolution, periods=p.periods, max_wall=p.max_wall, physics=p.physics)
 text = json.dumps(row, indent=1)
 write_atomic(Path(snakemake.output[0]), lambda tmp: tmp.write_text(text))
 logging.info("%s: %s %s", row["case"], row["outcome"], row["reason"])

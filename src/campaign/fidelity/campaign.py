@@ -16,10 +16,15 @@ table, not a series; where it is valid the campaign's duffing theory table shows
   the run-file attributes that record the choice (``FidelityChoice.to_attrs``: level, reason,
   alternatives, criteria, thresholds). ``campaign run --fidelity auto`` and ``campaign.grid``
   both call it, so the run id the workflow expects and the run ``campaign run`` makes agree.
+  Where the choice is SPH the physics terms follow the scene too: the automatic changes of
+  ``campaign.fidelity.physics.recommend_sph`` (LES, shifting) go into the ``sph`` numerics, under
+  any key the caller's ``sph`` section sets (an override always wins), are logged, and the whole
+  advice is recorded as the run-file attribute ``fidelity_sph_advice`` (JSON).
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from typing import Any, Mapping
 
@@ -28,6 +33,7 @@ from campaign.errors import InputError
 from campaign.fidelity.choice import FidelityChoice, choose
 from campaign.fidelity.criteria import DEFAULT_THRESHOLDS, FidelityThresholds
 from campaign.fidelity.levels import RUN_LEVELS, levels_up_to
+from campaign.fidelity.physics import recommend_sph
 from campaign.scene import Scene
 
 __all__ = ["FIDELITY_MODES", "grid_choice", "auto_numerics", "auto_run_options"]
@@ -71,6 +77,12 @@ def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[
     choice = grid_choice(base.scene, ceiling, resolution, thresholds)
     chosen = dict(options)
     chosen["model"] = choice.run_model
-    if choice.run_model != "sph":
+    attrs = {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
+    if choice.run_model == "sph":
+        own = dict(numerics.get("sph", {}))
+        advice = recommend_sph(base.scene, choice.measures, base=base.settings, thresholds=thresholds, overrides=own)
+        numerics["sph"] = {**{a.name: a.value for a in advice.advice if a.source == "auto" and a.changed}, **own}
+        attrs["fidelity_sph_advice"] = json.dumps([a.to_dict() for a in advice.advice])
+    else:
         chosen["resolution"] = None
-    return chosen, numerics, {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
+    return chosen, numerics, attrs

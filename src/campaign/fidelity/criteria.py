@@ -70,7 +70,12 @@ class FidelityThresholds:
     les_reynolds: float = 1.0e4
     """Reynolds number U h / nu above which a breaking flow can be turbulent (LES advice)."""
     breaking_steepness: float = 0.3
-    """k1 |beta1| from which waves steepen towards breaking (theory.md 6; LES advice)."""
+    """Wave slope max(k1 |beta1|, k3 |beta3|) from which waves steepen towards breaking (theory.md 6;
+    LES advice)."""
+    shifting_slope: float = 0.1
+    """Wave slope max(k1 |beta1|, k3 |beta3|) below which particle shifting is advised off: the
+    particles' paths stay closed and close to their start lattice, while every shifting law gains
+    energy over a long record (README, "Model only what a scene requires"; shifting advice)."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.validity, ValidityLimits):

@@ -33,6 +33,11 @@ integration, a few milliseconds per scene), in the terms of ../shared/theory.md:
   m evaluations, campaign.theory.validity.relative_spread);
 - ``beta1`` and ``eta_max``: the best prediction (secular where it exists, linear otherwise),
   ``steepness`` = k1 |beta1| = pi beta1 (theory.md 6: potential theory stops near 0.3);
+- ``wave_slope`` = max(k1 |beta1|, k3 |beta3|) = pi max(beta1, 3 mode3_beta): the largest slope
+  of the two modes the sway forces at first order (odd modes; mode 3 resonates at T3 ~ 0.52 T1,
+  where k1 |beta1| alone misses a wave three times steeper than mode 1's). A standing wave's
+  slope is also the amplitude of the strain its particles undergo, so it measures how far one
+  period moves them from their neighbours (the SPH shifting advice of campaign.fidelity.physics);
 - ``resonance_distance``: |T/T1 - R| / R for R = T1, T3, 2T2, 3T3; ``critical_distance`` =
   h/L - h_c/L with h_c/L = 0.33680 (m(sigma1) = 0); ``freeboard`` = (H_t - h)/L.
 """
@@ -89,6 +94,7 @@ class SceneMeasures:
     beta1: float
     eta_max: float
     steepness: float
+    wave_slope: float
     critical_distance: float
     resonance_distance: dict[str, float]
     resonances: dict[str, float]
@@ -179,6 +185,6 @@ def scene_measures(scene: Scene, damping: float = 0.01, secular_range=(0.8, 1.24
         m_natural=m_n / s1**2, in_secular_range=bool(secular_range[0] <= ratio <= secular_range[1]),
         stable_branches=n_branch, duffing_beta1=d_beta1, duffing_eta_max=d_eta,
         duffing_eta=tuple(float(v) for v in d_eta_probe), duffing_spread=spread, beta1=beta1, eta_max=eta_max,
-        steepness=math.pi * beta1, critical_distance=h / L - _CRITICAL,
+        steepness=math.pi * beta1, wave_slope=math.pi * max(beta1, 3.0 * a3 / L), critical_distance=h / L - _CRITICAL,
         resonance_distance={k: abs(ratio - v) / v for k, v in res.items()}, resonances=res,
     )

@@ -8,12 +8,20 @@ damping and costs a strain evaluation per pair. ``recommend_sph`` keeps LES wher
 - the Reynolds number Re = U h / nu of the predicted flow reaches ``les_reynolds`` (a flow that
   can become turbulent; U = omega |beta1| / tanh(k1 h), the surface velocity of the standing
   wave, theory.md 2), **and**
-- the resolved strain concentrates at the particle scale: the predicted steepness k1 |beta1|
-  reaches ``breaking_steepness`` (breaking, theory.md 6) or the predicted elevation reaches the
-  roof (impact jets);
+- the resolved strain concentrates at the particle scale: the predicted wave slope
+  max(k1 |beta1|, k3 |beta3|) (``SceneMeasures.wave_slope``: mode 3 too, which resonates near
+  T/T1 = 0.52 and is the steep wave there) reaches ``breaking_steepness`` (breaking, theory.md 6)
+  or the predicted elevation reaches the roof (impact jets);
 
 and switches it off (with van Driest damping, which only acts inside LES) elsewhere. The
-estimate nu_T / nu at the wave strain |D| ~ k1 U is reported with the advice. Every change is a
+estimate nu_T / nu at the wave strain |D| ~ k1 U is reported with the advice.
+
+Particle shifting repairs the disorder a flow makes in the particle arrangement. In a standing
+wave of slope S = max(k1 |beta1|, k3 |beta3|) (``SceneMeasures.wave_slope``) the particles run
+on closed paths whose strain amplitude is S, so below ``shifting_slope`` (no roof impact) the
+arrangement stays close to its start lattice without shifting, while every shifting law gains
+energy over a long record (the stability matrix's forced-300s and still-300s: README); there
+``shifting`` is advised ``none``, elsewhere the base law is kept. Every change is a
 :class:`TermAdvice` with its reason; ``overrides`` (a mapping of SPHSettings fields) always win
 and are logged, as is every automatic change. Nothing here edits the solver: the result is a new
 SPHSettings (``SPHSettings.replace``).
@@ -85,22 +93,32 @@ def recommend_sph(scene: Scene, measures: SceneMeasures, base: SPHSettings | Non
     base = base or SPHSettings.preset("reference", resolution=thresholds.sph_resolution)
     overrides = dict(overrides or {})
     u, re, eddy = _flow(scene, measures, base)
-    breaking = measures.steepness >= thresholds.breaking_steepness
+    breaking = measures.wave_slope >= thresholds.breaking_steepness
     roof = measures.eta_max >= measures.freeboard
     turbulent = re >= thresholds.les_reynolds
     les = bool(turbulent and (breaking or roof))
+    quiet = bool(measures.wave_slope < thresholds.shifting_slope and not roof)
+    shifting = "none" if quiet else base.shifting
     why = (f"Re = U h/nu = {re:.3g} ({'>=' if turbulent else '<'} {thresholds.les_reynolds:g}, U = {u:.3g} m/s), "
-           f"steepness k1|beta1| = {measures.steepness:.3g} ({'>=' if breaking else '<'} {thresholds.breaking_steepness:g}), "
+           f"wave slope max(k1|beta1|, k3|beta3|) = {measures.wave_slope:.3g} "
+           f"({'>=' if breaking else '<'} {thresholds.breaking_steepness:g}), "
            f"eta_max = {measures.eta_max:.3g} {'>=' if roof else '<'} freeboard {measures.freeboard:.3g}, "
            f"nu_T/nu at the wave strain = {eddy:.3g}")
-    advised = {"les": les, "van_driest": les and base.van_driest}
+    slope = (f"wave slope max(k1|beta1|, k3|beta3|) = {measures.wave_slope:.3g} "
+             f"({'<' if measures.wave_slope < thresholds.shifting_slope else '>='} {thresholds.shifting_slope:g}), "
+             f"roof impact {'predicted' if roof else 'not predicted'}")
+    reasons = {
+        "les": f"LES {'on' if les else 'off'}: {why}",
+        "van_driest": f"van Driest damping acts only inside LES (les = {les})",
+        "shifting": (f"shifting off: the particles' paths stay closed ({slope})" if quiet
+                     else f"shifting {base.shifting}: the flow disorders the particles ({slope})"),
+    }
+    advised = {"les": les, "van_driest": les and base.van_driest, "shifting": shifting}
     advice = []
     for name, value in advised.items():
         if name in overrides:
             continue
-        text = (f"LES {'on' if les else 'off'}: {why}" if name == "les"
-                else f"van Driest damping acts only inside LES (les = {les})")
-        advice.append(TermAdvice(name, value, getattr(base, name) != value, "auto", text))
+        advice.append(TermAdvice(name, value, getattr(base, name) != value, "auto", reasons[name]))
     for name, value in overrides.items():
         advice.append(TermAdvice(name, value, getattr(base, name, None) != value, "override", "set by the caller"))
     changes = {a.name: a.value for a in advice}

@@ -13,6 +13,12 @@ documented); ``run_case(name, resolution=10)`` runs one and returns a row (``ROW
 
 No case ends silently: any other exception propagates. ``stability_table(rows)`` turns rows into
 the table of the report (one entry per case along the ``case`` dimension).
+
+``physics`` (``PHYSICS_MODES``) picks the terms a case runs with: ``reference``, the reference
+preset with every term on (the solver's stress test), or ``auto``, the terms a ``fidelity: auto``
+campaign gives the scene (``campaign.fidelity.physics.recommend_sph``: LES and shifting follow the
+scene), with the matrix's and the case's own settings as overrides; the row's ``physics`` says
+which terms ran.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ import xarray as xr
 
 from campaign.analysis.bounds import BOUNDS, bound_violations, run_bounds
 from campaign.errors import InputError, SolverDivergence
+from campaign.fidelity.measures import scene_measures
+from campaign.fidelity.physics import recommend_sph
 from campaign.scene import STANDARD_GRAVITY, Scene, Tank
 from campaign.sph.model import sound_speed
 from campaign.sph.settings import SPHSettings
@@ -37,6 +45,7 @@ __all__ = [
     "StabilityCase",
     "CASES",
     "OUTCOMES",
+    "PHYSICS_MODES",
     "ROW_FIELDS",
     "case_names",
     "run_case",
@@ -45,6 +54,9 @@ __all__ = [
 ]
 
 OUTCOMES = ("stable", "stopped", "violated", "not finished")
+
+PHYSICS_MODES = ("reference", "auto")
+"""The terms a case runs with: the reference preset's, or those a ``fidelity: auto`` campaign advises."""
 
 SAMPLES_PER_PERIOD = 50
 """Probe and diagnostic samples per forcing period (the energy budget's time grid)."""
@@ -78,11 +90,19 @@ class StabilityCase:
         tank = Tank(height=self.tank_height, fill_depth=self.fill_depth)
         return Scene.from_ratios(self.amplitude, self.period_ratio, tank=tank)
 
-    def settings(self, resolution: int, base: Mapping[str, Any] | None = None) -> SPHSettings:
+    def settings(self, resolution: int, base: Mapping[str, Any] | None = None,
+                 physics: str = "reference") -> SPHSettings:
         """The reference preset with ``base`` (SPHSettings fields, for a whole matrix), then the case's
-        own ``numerics`` over it (so a control such as still-noshift stays what it is)."""
-        return SPHSettings.preset("reference", resolution=self.resolution or resolution,
-                                  **{**dict(base or {}), **dict(self.numerics)})
+        own ``numerics`` over it (so a control such as still-noshift stays what it is); with
+        ``physics="auto"`` the scene's advised terms (``recommend_sph``) under those two."""
+        if physics not in PHYSICS_MODES:
+            raise InputError("stability.physics", physics, f"one of {', '.join(PHYSICS_MODES)}")
+        fixed = {**dict(base or {}), **dict(self.numerics)}
+        settings = SPHSettings.preset("reference", resolution=self.resolution or resolution, **fixed)
+        if physics == "auto":
+            scene = self.scene()
+            settings = recommend_sph(scene, scene_measures(scene), base=settings, overrides=fixed).settings
+        return settings
 
     def simulated_seconds(self, periods: float) -> float:
         """The case's duration (s): ``duration``, else its own or the matrix's ``periods`` times T."""
@@ -150,7 +170,7 @@ ROW_FIELDS = (
     "case", "description", "resolution", "outcome", "reason", "violated", "time", "duration", "step", "particle",
     "wall_time", "particles_start", "particles_end", "particles_outside", "wall_reflections", "max_density_deviation",
     "volume_drift", "energy_budget_fraction", "still_level_drift", "mass_deviation", "max_height_ratio",
-    "dt_limited_by",
+    "dt_limited_by", "physics",
 )
 """Keys of a row: ``time`` where the run ended (s) of its planned ``duration`` (s); ``wall_time``
 (s); ``particles_outside`` at the end; ``wall_reflections``: particles mirrored back through a
@@ -159,7 +179,8 @@ drift); ``still_level_drift`` in dr (NaN for forced cases); ``mass_deviation``: 
 |m_i / m_i(0) - 1| (0 with fixed masses);
 ``max_height_ratio``: the highest particle seen over the tank height (1: the roof);
 ``dt_limited_by``: the share of the samples at which each time-step bound was active; ``violated``: ";"-joined
-names of the broken bounds (empty when none)."""
+names of the broken bounds (empty when none); ``physics``: the mode and the terms that ran
+("auto: les off, shifting none")."""
 
 
 class _WallLimit(Exception):
@@ -190,9 +211,14 @@ def _limiting_bounds(diagnostics: Mapping[str, np.ndarray]) -> str:
     return ", ".join(f"{name} {count / bounds.shape[1]:.2f}" for name, count in counts.most_common())
 
 
+def _terms(physics: str, settings: SPHSettings) -> str:
+    """The ``physics`` column: the mode and the terms that follow the scene, as they ran."""
+    return f"{physics}: les {'on' if settings.les else 'off'}, shifting {settings.shifting}"
+
+
 def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outcome: str, reason: str = "",
                         step: int | None = None, particle: int = -1, wall_time: float, duration: float,
-                        particles_start: int, max_height: float) -> dict[str, Any]:
+                        particles_start: int, max_height: float, physics: str = "reference") -> dict[str, Any]:
     """The row of a finished, stopped or cut-off run (``ROW_FIELDS``); ``outcome`` becomes
     "violated" when a run that went its full duration breaks a bound."""
     d = sim.diagnostics()
@@ -212,6 +238,7 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
         **{key: measures[key] for key in BOUNDS},
         "max_height_ratio": float(max_height / m.height),
         "dt_limited_by": _limiting_bounds(d),
+        "physics": _terms(physics, sim.settings),
     }
     if outcome == "stable" and broken:
         row["outcome"] = "violated"
@@ -220,11 +247,13 @@ def row_from_simulation(name: str, case: StabilityCase, sim: Simulation, *, outc
 
 
 def run_case(name: str, resolution: int = 10, periods: float = 8.0, max_wall: float = 1800.0,
-             duration: float | None = None, numerics: Mapping[str, Any] | None = None) -> dict[str, Any]:
+             duration: float | None = None, numerics: Mapping[str, Any] | None = None,
+             physics: str = "reference") -> dict[str, Any]:
     """Run case ``name`` at N = ``resolution`` for its duration (``periods`` forcing periods unless
     the case fixes its own; ``duration`` in s overrides both, for a quick look), at most
     ``max_wall`` wall seconds; return its row (module docstring). ``numerics``: SPHSettings fields
-    over the reference preset for this run, under the case's own (``StabilityCase.settings``)."""
+    over the reference preset for this run, under the case's own; ``physics``: "reference" or
+    "auto" (``StabilityCase.settings``)."""
     if name not in CASES:
         raise InputError("case", name, f"one of {', '.join(CASES)}")
     if not (isinstance(max_wall, (int, float)) and max_wall > 0):
@@ -234,7 +263,7 @@ def run_case(name: str, resolution: int = 10, periods: float = 8.0, max_wall: fl
     if duration is not None and not (isinstance(duration, (int, float)) and 0 < duration < math.inf):
         raise InputError("duration", duration, "a finite number of simulated seconds > 0, or None")
     duration = float(duration) if duration is not None else case.simulated_seconds(periods)
-    sim = Simulation(scene, case.settings(resolution, numerics), scene.sway.period / SAMPLES_PER_PERIOD)
+    sim = Simulation(scene, case.settings(resolution, numerics, physics), scene.sway.period / SAMPLES_PER_PERIOD)
     n0 = sim.n_fluid
     highest = [float(np.max(sim.particles()["y"]))]
     start = _time.perf_counter()
@@ -252,7 +281,7 @@ def run_case(name: str, resolution: int = 10, periods: float = 8.0, max_wall: fl
     except _WallLimit:
         kw = {"outcome": "not finished", "reason": f"wall-time guard: {max_wall:g} s used before t = {duration:g} s"}
     return row_from_simulation(name, case, sim, wall_time=_time.perf_counter() - start, duration=duration,
-                               particles_start=n0, max_height=highest[0], **kw)
+                               particles_start=n0, max_height=highest[0], physics=physics, **kw)
 
 
 def stability_table(rows: Sequence[Mapping[str, Any]]) -> xr.Dataset:
