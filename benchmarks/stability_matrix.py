@@ -45,6 +45,12 @@ With ``'{"shifting": "sun2019_flow", "mass_flux": true, "surface_shifting": "non
 909 s), the fifteen short cases as with fixed masses (mass deviation at most 0.27, A0.05-T1),
 violent-300s violated on the mass bound (0.612, energy -0.99, 353 reflections, 784 s); ``--only
 violent-300s`` with the reference: stable (energy -0.99, density 0.0107, 14 reflections, 791 s).
+2026-12-17 (solver of 45560fe, one thread beside two or three others): ``--numerics '{"shifting":
+"none"}'`` on the fifteen short cases: ten stable, five stopped on the same reasons (cfl-diffusion-0.1
+at 4.75 s instead of 3.49 s). ``--physics auto`` (the nine cases whose terms differ): still-300s
+stable (-0.005, level 0.0032 dr, 724 s), forced-300s stable (+0.0275, 1045 s), A0.05-T1.6 stable
+(+0.040), cfl-acoustic-0.6 and fill-0.1 stable, cfl-acoustic-1.5 stopped (weakly compressible rule at
+4.59 s); the mass-flux twins and still-noshift are the same runs as still-300s and forced-300s.
 """
 
 from __future__ import annotations

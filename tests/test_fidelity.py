@@ -251,7 +251,8 @@ def test_wave_slope_is_the_steeper_of_the_two_forced_modes():
 
 def test_shifting_follows_the_wave_slope():
     """Shifting off below shifting_slope (still water, the linear scene), the base law above it;
-    LES on near T3, where the steep wave is mode 3's; an override wins."""
+    LES on near T3 too, where the steep wave is mode 3's (k1|beta1| = 0.05, k3|beta3| = 0.30); an
+    override wins."""
     limit = DEFAULT_THRESHOLDS.shifting_slope
     for amplitude, ratio in ((0.0, 1.0), (0.01, 1.5)):
         scene = Scene.from_ratios(amplitude, ratio)
@@ -264,7 +265,7 @@ def test_shifting_follows_the_wave_slope():
         m = scene_measures(scene)
         advice = recommend_sph(scene, m)
         assert m.wave_slope >= limit and advice.settings.shifting == SPHSettings().shifting != "none"
-        assert advice.settings.les is True  # 0.55: k1|beta1| = 0.05, but mode 3's slope is 0.30
+        assert advice.settings.les is True
     calm = Scene.from_ratios(0.01, 1.5)
     kept = recommend_sph(calm, scene_measures(calm), overrides={"shifting": "sun2019_flow"})
     assert kept.settings.shifting == "sun2019_flow"

@@ -94,3 +94,25 @@ def test_auto_sph_points_get_the_advised_terms_and_record_them():
     assert advice["shifting"]["source"] == "override"
     _, numerics, _ = auto_run_options({"model": "sph", "amplitude": 0.03, "period_ratio": 0.867, "resolution": 20})
     assert numerics["sph"] == {}  # a violent scene keeps every term of the reference preset
+
+
+def test_grid_and_campaign_run_agree_on_an_auto_sph_point_with_advised_terms(tmp_path, capsys):
+    """The grid's run id of an auto SPH point includes the advised terms, as ``campaign run
+    --fidelity auto`` computes them from the region's numerics file (so the run lands on its path)."""
+    import yaml
+
+    config = _config(model="sph", resolution=10, amplitude=[0.01, 0.03], period_ratio=[0.867, 1.3])
+    specs = {(s.amplitude, s.period_ratio): s for s in expand_runs(config)}
+    terms = {}
+    for point in (("0.01", "1.3"), ("0.03", "0.867")):
+        s = specs[point]
+        assert s.model == "sph"
+        numerics = tmp_path / "numerics.yaml"
+        numerics.write_text(yaml.safe_dump(dict(s.numerics)))
+        assert main(["run", *s.arguments(), "--numerics", str(numerics), "--out", str(tmp_path / "x.nc"),
+                     "--dry-run"]) == 0
+        record = yaml.safe_load(capsys.readouterr().out)
+        assert record["fingerprint"] == s.fingerprint
+        terms[point] = (record["settings"]["shifting"], record["settings"]["les"])
+    assert terms[("0.01", "1.3")] == ("none", False)  # quiet
+    assert terms[("0.03", "0.867")][0] != "none" and terms[("0.03", "0.867")][1] is True  # violent: every term on

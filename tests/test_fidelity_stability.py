@@ -138,8 +138,10 @@ KNOWN_VIOLATIONS = {
                              "+0.134 of the energy scale (bound 0.05; +0.145 with another order of sums, "
                              "sort_interval 49), against +0.695 with fixed masses (solver of 7b56d3f)",
 }
-"""Cases that break a stated bound with the current solver (issue 7 findings): strict xfail, so a
-fixed solver turns them into failures that ask for this list to shrink."""
+"""Cases that break a stated bound with the reference preset's terms (issue 7 findings): strict
+xfail, so a fixed solver turns them into failures that ask for this list to shrink. All three are
+quiet scenes; with the terms that follow the scene (physics="auto") they run without shifting and
+keep every bound (test_case_with_auto_physics_runs_stably_or_stops_with_a_named_reason)."""
 
 
 def _matrix_params():

@@ -181,9 +181,10 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
         for ratio in parse_axis(region["period_ratio"], f"{key}.period_ratio"):
             values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **options}
             try:
-                if fidelity == "auto":
-                    values, _, _ = auto_run_options(values, numerics)
-                run = build_run_config(values, numerics)
+                run_numerics = numerics
+                if fidelity == "auto":  # the point's model and, for SPH, its advised terms
+                    values, run_numerics, _ = auto_run_options(values, numerics)
+                run = build_run_config(values, run_numerics)
             except InputError as exc:
                 raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
             yield RunSpec(
