@@ -51,6 +51,9 @@ at 4.75 s instead of 3.49 s). ``--physics auto`` (the nine cases whose terms dif
 stable (-0.005, level 0.0032 dr, 724 s), forced-300s stable (+0.0275, 1045 s), A0.05-T1.6 stable
 (+0.040), cfl-acoustic-0.6 and fill-0.1 stable, cfl-acoustic-1.5 stopped (weakly compressible rule at
 4.59 s); the mass-flux twins and still-noshift are the same runs as still-300s and forced-300s.
+``--physics auto --only A0.05-T1.6 --periods 150`` (303.6 s): stable (energy -0.617, 1109 s).
+``--only A0.05-T0.5 --numerics '{"les": false, "van_driest": false}'``: stopped (weakly compressible
+rule at 1.085 s, particle 29), so LES stays where mode 3's slope reaches 0.3 (fidelity.physics).
 """
 
 from __future__ import annotations

@@ -8,7 +8,9 @@
 # scale is read from the flow (sun2019_flow), a resolution series of its own at N = 10, 20, 40;
 # massflux* the reference law with the masses carrying the shift's flux (mass_flux) at N = 10, 20,
 # flowmass* the flow law with it at N = 10, 20, 40; flowband* the same with the free-surface band
-# unshifted (surface_shifting: none), which slows the masses' drift (README) at N = 10, 20.
+# unshifted (surface_shifting: none), which slows the masses' drift (README) at N = 10, 20;
+# noshift10_* and noshift_* shifting off on every scene at N = 10, 20; quiet10_a01 and quiet_a01
+# shifting and LES off (what fidelity: auto gives a scene of wave slope below 0.1) at N = 10, 20.
 # Scenes: A/L = 0.01 at T/T1 = 1.5 (linear regime), 1.044 (resonant peak), 0.55 (third mode);
 #         A/L = 0.03 at T/T1 = 0.867 (violent).
 # Protocol: 16 forcing periods from rest, the WEFD point from the maxima of the last 8. That is
