@@ -111,7 +111,7 @@ def recommend_sph(scene: Scene, measures: SceneMeasures, base: SPHSettings | Non
         "les": f"LES {'on' if les else 'off'}: {why}",
         "van_driest": f"van Driest damping acts only inside LES (les = {les})",
         "shifting": (f"shifting off: the particles' paths stay closed ({slope})" if quiet
-                     else f"shifting {base.shifting}: the flow disorders the particles ({slope})"),
+                     else f"shifting as the base sets it ({base.shifting}): the flow may disorder the particles ({slope})"),
     }
     advised = {"les": les, "van_driest": les and base.van_driest, "shifting": shifting}
     advice = []
