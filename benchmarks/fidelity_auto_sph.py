@@ -90,7 +90,11 @@ def main() -> None:
     modal_settings = ModalSettings(damping=xi)
     integrate_many(scenes[:1], modal_settings, 2, SAMPLES_PER_PERIOD)  # compile outside the timing
 
-    choices = [grid_choice(s, "sph", args.resolution) for s in scenes]
+    choices, choice_cpu = [], []  # the choice and its own CPU seconds, part of auto's cost
+    for s in scenes:
+        start = time.process_time()
+        choices.append(grid_choice(s, "sph", args.resolution))
+        choice_cpu.append(time.process_time() - start)
     advised = {}  # point index -> the advised terms where they differ from the reference preset's
     for k, (s, choice) in enumerate(zip(scenes, choices)):
         if choice.run_model == "sph":
@@ -113,20 +117,19 @@ def main() -> None:
 
     rows = []
     for k, ((a, r), s, (e_sph, c_sph, failed), e_modal, choice) in enumerate(zip(points, scenes, sph, modal, choices)):
-        start = time.process_time()
-        grid_choice(s, "sph", args.resolution)  # the choice's own cost
         if choice.run_model == "linear":
+            start = time.process_time()
             t = np.arange(int(args.periods * SAMPLES_PER_PERIOD) + 1) * (s.sway.period / SAMPLES_PER_PERIOD)
             e_auto = _eta5(t, linear_series(s, t, damping=xi), s, args.transient)
             c_auto = time.process_time() - start
         elif choice.run_model == "modal":
-            e_auto, c_auto = e_modal, time.process_time() - start + modal_cpu
+            e_auto, c_auto = e_modal, modal_cpu
         elif k in own:
-            e_auto, c_own, failed_own = own[k]
-            c_auto = time.process_time() - start + c_own
+            e_auto, c_auto, failed_own = own[k]
             failed = failed or failed_own
         else:
-            e_auto, c_auto = e_sph, time.process_time() - start + c_sph
+            e_auto, c_auto = e_sph, c_sph
+        c_auto += choice_cpu[k]
         level = choice.level + (" (fallback)" if choice.fallback else "") + (" *" if k in own else "")
         rows.append((a, r, level, e_sph, e_auto, e_modal, c_sph, c_auto, failed))
 
@@ -158,7 +161,7 @@ def main() -> None:
     if own_diffs:
         print(f"auto against all-SPH where auto ran SPH with its advised terms (*, {len(own_diffs)} points): "
               f"|eta5 difference| median {np.median(own_diffs):.1%}, max {np.max(own_diffs):.1%}; terms: "
-              + "; ".join(f"{points[k]}: {t}" for k, t in advised.items()))
+              + "; ".join(f"A/L {points[k][0]:g}, T/T1 {points[k][1]:g}: {t}" for k, t in advised.items()))
 
 
 if __name__ == "__main__":

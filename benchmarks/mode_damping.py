@@ -75,6 +75,8 @@ def main() -> None:
     p.add_argument("--periods", type=float, default=8.0, help="natural periods of free decay (default 8)")
     p.add_argument("--amplitude", type=float, default=0.005, help="initial mode-1 amplitude a (m; default 0.005)")
     args = p.parse_args()
+    if not (args.amplitude > 0 and args.periods >= 3):
+        p.error(f"--amplitude {args.amplitude} must be > 0 m and --periods {args.periods} at least 3 (three crests)")
     laminar = float(laminar_damping(1)[0])
     print(f"free decay of mode 1, a = {args.amplitude} m, {args.periods:g} periods; laminar xi1 = {laminar:.5f}, "
           f"modal default 0.01")

@@ -97,7 +97,8 @@ def recommend_sph(scene: Scene, measures: SceneMeasures, base: SPHSettings | Non
     roof = measures.eta_max >= measures.freeboard
     turbulent = re >= thresholds.les_reynolds
     les = bool(turbulent and (breaking or roof))
-    quiet = bool(measures.wave_slope < thresholds.shifting_slope and not roof)
+    gentle = measures.wave_slope < thresholds.shifting_slope
+    quiet = bool(gentle and not roof)
     shifting = "none" if quiet else base.shifting
     why = (f"Re = U h/nu = {re:.3g} ({'>=' if turbulent else '<'} {thresholds.les_reynolds:g}, U = {u:.3g} m/s), "
            f"wave slope max(k1|beta1|, k3|beta3|) = {measures.wave_slope:.3g} "
@@ -105,7 +106,7 @@ def recommend_sph(scene: Scene, measures: SceneMeasures, base: SPHSettings | Non
            f"eta_max = {measures.eta_max:.3g} {'>=' if roof else '<'} freeboard {measures.freeboard:.3g}, "
            f"nu_T/nu at the wave strain = {eddy:.3g}")
     slope = (f"wave slope max(k1|beta1|, k3|beta3|) = {measures.wave_slope:.3g} "
-             f"({'<' if measures.wave_slope < thresholds.shifting_slope else '>='} {thresholds.shifting_slope:g}), "
+             f"({'<' if gentle else '>='} {thresholds.shifting_slope:g}), "
              f"roof impact {'predicted' if roof else 'not predicted'}")
     reasons = {
         "les": f"LES {'on' if les else 'off'}: {why}",
