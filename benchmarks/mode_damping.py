@@ -3,7 +3,11 @@
 A free first-mode standing wave eta = a cos(pi x / L) (a = ``--amplitude`` m, still tank, no sway)
 runs ``--periods`` natural periods; the antisymmetric wall signal s = (eta1 - eta99) / 2 has one
 crest per period, and a least-squares line through log(crest) against the crest's time gives the
-decay rate, so the damping ratio is xi = -slope / sigma1 (sigma1 = 2 pi / T1). It is printed
+decay rate, so the damping ratio is xi = -slope / sigma1 (sigma1 = 2 pi / T1), and a line through
+the zero crossings' times against their index gives the mode's period in SPH. Near resonance the forced
+response hangs on that period: undamped and linear, eta ~ 1 / (sigma1^2 - sigma^2), so at
+T/T1 = 1.044 d ln(eta) / d ln(sigma1) = -2 / (1 - (T1/T)^2) = -24, and a period 0.5 % off moves
+the resonant scene's maxima by about 12 %. The damping ratio is printed
 against the laminar boundary-layer value of the same tank (campaign.theory.damping, 2D: bottom
 and end walls, water nu = 1e-6 m^2/s), the modal runs' default xi = 0.01, and with the CPU seconds
 per simulated second. Why: a forced run's maxima near resonance, and its transient's decay in a
@@ -25,6 +29,7 @@ import time
 
 import numpy as np
 
+from campaign.analysis.maxima import peak_offsets, refine_peaks
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
 from campaign.theory.coefficients import natural_frequencies
@@ -39,21 +44,47 @@ TERMS = {
 """SPHSettings fields over the reference preset for each set of terms."""
 
 
-def decay(t: np.ndarray, s: np.ndarray, floor: float) -> tuple[float, int]:
-    """The decay rate (1/s) of the crests of ``s`` above ``floor`` (least squares on their log) and
-    how many crests it used."""
+def crests(t: np.ndarray, s: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and heights of the crests of ``s`` above ``floor``, each refined by the parabola
+    through its sample and the two beside it (the samples are T1/50 apart: unrefined, a crest's time
+    is known to 2 % of a period)."""
     k = np.arange(1, len(s) - 1)
-    crest = k[(s[k] > s[k - 1]) & (s[k] >= s[k + 1]) & (s[k] > floor)]
-    if crest.size < 3:
-        return math.nan, int(crest.size)
-    slope = np.polyfit(t[crest], np.log(s[crest]), 1)[0]
-    return float(-slope), int(crest.size)
+    k = k[(s[k] > s[k - 1]) & (s[k] >= s[k + 1]) & (s[k] > floor)]
+    return t[k] + peak_offsets(s, k) * (t[1] - t[0]), refine_peaks(s, k)
+
+
+def zero_crossings(t: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Times (s) where ``s`` changes sign, each by linear interpolation between its two samples."""
+    k = np.flatnonzero(np.signbit(s[:-1]) != np.signbit(s[1:]))
+    return t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+
+
+def decay(t: np.ndarray, s: np.ndarray, floor: float) -> tuple[float, float, int]:
+    """The decay rate (1/s, least squares on the crests' log against their times), the period (s,
+    twice the slope of a least-squares line through the zero crossings' times against their index,
+    up to the last crest above ``floor``) and how many crests there were.
+
+    The period comes from the crossings, not the crests: where the signal is steepest a probe's
+    noise moves a crossing least (by noise / slope, against sqrt(noise / curvature) at a crest)."""
+    times, heights = crests(t, s, floor)
+    if times.size < 3:
+        return math.nan, math.nan, int(times.size)
+    slope = np.polyfit(times, np.log(heights), 1)[0]
+    crossings = zero_crossings(t, s)
+    crossings = crossings[crossings <= times[-1]]
+    period = 2 * np.polyfit(np.arange(crossings.size), crossings, 1)[0]
+    return float(-slope), float(period), int(times.size)
+
+
+def linear_t1(tank: Tank) -> float:
+    """The first natural period (s) of linear potential theory for ``tank``, g = 9.81 m/s^2."""
+    return 2 * math.pi / float(natural_frequencies(1, tank.length, tank.fill_depth, 9.81)[0])
 
 
 def run(resolution: int, terms: str, periods: float, amplitude: float) -> dict:
     tank = Tank()
-    sigma1 = float(natural_frequencies(1, tank.length, tank.fill_depth, 9.81)[0])
-    t1 = 2 * math.pi / sigma1
+    t1 = linear_t1(tank)
+    sigma1 = 2 * math.pi / t1
     scene = Scene(tank=tank, sway=Sway(amplitude_ratio=0.0, period=t1),
                   probes=(Probe("eta1", 0.01), Probe("eta99", 0.99)))
     settings = SPHSettings.preset("reference", resolution=resolution, **TERMS[terms])
@@ -63,8 +94,9 @@ def run(resolution: int, terms: str, periods: float, amplitude: float) -> dict:
     cpu = time.process_time() - cpu
     t, eta = sim.series()
     s = 0.5 * (eta[0] - eta[1]) * tank.length  # m
-    rate, crests = decay(t, s, 0.1 * amplitude)
-    return {"resolution": resolution, "terms": terms, "xi": rate / sigma1, "crests": crests,
+    rate, period, count = decay(t, s, 0.1 * amplitude)
+    return {"resolution": resolution, "terms": terms, "xi": rate / sigma1, "crests": count,
+            "period_error": period / t1 - 1,
             "cpu_per_s": cpu / (periods * t1)}
 
 
@@ -78,13 +110,15 @@ def main() -> None:
     if not (args.amplitude > 0 and args.periods >= 3):
         p.error(f"--amplitude {args.amplitude} must be > 0 m and --periods {args.periods} at least 3 (three crests)")
     laminar = float(laminar_damping(1)[0])
+    t1 = linear_t1(Tank())
     print(f"free decay of mode 1, a = {args.amplitude} m, {args.periods:g} periods; laminar xi1 = {laminar:.5f}, "
-          f"modal default 0.01")
+          f"modal default 0.01; linear T1 = {t1:.4f} s")
     for resolution in args.resolution or [10, 20]:
         for terms in args.terms or list(TERMS):
             r = run(resolution, terms, args.periods, args.amplitude)
             print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
-                  f"{r['crests']} crests), {r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
+                  f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1, "
+                  f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
 
 
 if __name__ == "__main__":

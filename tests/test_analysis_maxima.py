@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from campaign.analysis.maxima import SPIKE_RULE, remove_spikes
+from campaign.analysis.maxima import SPIKE_RULE, peak_offsets, remove_spikes
 from campaign.analysis.wefd import maxima_statistics, reduce_run
 from campaign.analysis.window import select_window
 from campaign.errors import InputError, WindowError
@@ -48,6 +48,19 @@ def test_steady_sine_has_zero_std_and_refined_crests_between_samples():
     assert np.abs(s.maxima[0] - 0.02).max() < raw_error / 50
     assert s.eta_max_std[0] < 2e-5 * 0.02  # parabola error of a crest h = 2 pi / 37.3 rad wide: O(h^4 / 100)
     assert s.n_maxima[0] == 35  # the samples cover [0, 40 T): periods 5 ... 39
+
+
+def test_peak_offsets_place_a_crest_between_samples_and_leave_edges_alone():
+    """A cosine sampled 40 times a period with its crest a fraction f of a sample after sample i:
+    the parabola puts it at i + f within 1e-3 sample (its error is third order in the spacing);
+    an edge sample and a flat top get offset 0."""
+    for fraction in (-0.4, -0.1, 0.0, 0.27, 0.49):
+        k = np.arange(3 * SPP)
+        y = np.cos(2 * np.pi * (k - SPP - fraction) / SPP)
+        offset = peak_offsets(y, np.array([SPP, 2 * SPP]))
+        assert offset == pytest.approx([fraction, fraction], abs=1e-3)
+    flat = np.array([0.0, 1.0, 1.0, 0.0])
+    assert list(peak_offsets(flat, np.array([0, 1, 3]))) == [0.0, 0.0, 0.0]
 
 
 def test_single_sample_spike_does_not_set_the_maximum():

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import find_peaks
 
-__all__ = ["SpikeRule", "SPIKE_RULE", "remove_spikes", "refine_peaks", "per_period_maxima", "local_maxima"]
+__all__ = ["SpikeRule", "SPIKE_RULE", "remove_spikes", "peak_offsets", "refine_peaks", "per_period_maxima", "local_maxima"]
 
 
 @dataclass(frozen=True)
@@ -65,20 +65,31 @@ def remove_spikes(eta: np.ndarray, rule: SpikeRule = SPIKE_RULE) -> tuple[np.nda
     return eta, spike.sum(axis=-1)
 
 
+def peak_offsets(y: np.ndarray, i: np.ndarray) -> np.ndarray:
+    """Where the parabola through y[i-1], y[i], y[i+1] peaks, in samples from i (within +-0.5)
+    where y[i] is a strict interior maximum; 0 elsewhere (an edge of the series, a flat top)."""
+    i = np.asarray(i, dtype=np.int64)
+    out = np.zeros(i.size)
+    inner = (i > 0) & (i < y.size - 1)
+    j = i[inner]
+    y0, y1, y2 = y[j - 1], y[j], y[j + 1]
+    strict = (y1 > y0) & (y1 > y2)
+    curvature = np.where(strict, y0 - 2.0 * y1 + y2, -1.0)
+    out[inner] = np.where(strict, 0.5 * (y0 - y2) / curvature, 0.0)
+    return out
+
+
 def refine_peaks(y: np.ndarray, i: np.ndarray) -> np.ndarray:
     """Heights of the parabolas through y[i-1], y[i], y[i+1] where y[i] is a strict interior maximum.
 
     Elsewhere y[i] itself (a maximum on the edge of the series, or a flat top of equal samples).
     """
     i = np.asarray(i, dtype=np.int64)
+    offset = peak_offsets(y, i)
     out = y[i].astype(float)
     inner = (i > 0) & (i < y.size - 1)
     j = i[inner]
-    y0, y1, y2 = y[j - 1], y[j], y[j + 1]
-    strict = (y1 > y0) & (y1 > y2)
-    curvature = np.where(strict, y0 - 2.0 * y1 + y2, -1.0)
-    offset = 0.5 * (y0 - y2) / curvature
-    out[inner] = np.where(strict, y1 - 0.25 * (y0 - y2) * offset, y1)
+    out[inner] = y[j] - 0.25 * (y[j - 1] - y[j + 1]) * offset[inner]
     return out
 
 
