@@ -15,7 +15,7 @@ finite window, are set by this damping (README, "Model only what a scene require
 error the terms and the resolution trade against cost.
 
     NUMBA_NUM_THREADS=1 python benchmarks/mode_damping.py [--resolution 10 --resolution 20] \
-        [--terms reference --terms quiet] [--periods 8] [--amplitude 0.005]
+        [--terms reference --terms quiet] [--periods 8] [--amplitude 0.005] [--numerics '{"sound_speed": 40}']
 
 Terms: ``reference`` (every term on), ``les-off``, ``shifting-off``, ``quiet`` (both off: what
 campaign.fidelity.physics advises below the wave slope 0.1).
@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 from campaign.analysis.maxima import peak_offsets, refine_peaks
+from campaign.cli.options import json_object
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
 from campaign.theory.coefficients import natural_frequencies
@@ -81,13 +82,13 @@ def linear_t1(tank: Tank) -> float:
     return 2 * math.pi / float(natural_frequencies(1, tank.length, tank.fill_depth, 9.81)[0])
 
 
-def run(resolution: int, terms: str, periods: float, amplitude: float) -> dict:
+def run(resolution: int, terms: str, periods: float, amplitude: float, numerics: dict) -> dict:
     tank = Tank()
     t1 = linear_t1(tank)
     sigma1 = 2 * math.pi / t1
     scene = Scene(tank=tank, sway=Sway(amplitude_ratio=0.0, period=t1),
                   probes=(Probe("eta1", 0.01), Probe("eta99", 0.99)))
-    settings = SPHSettings.preset("reference", resolution=resolution, **TERMS[terms])
+    settings = SPHSettings.preset("reference", resolution=resolution, **{**TERMS[terms], **numerics})
     sim = Simulation(scene, settings, t1 / 50, initial_elevation=lambda x: amplitude * np.cos(math.pi * x / tank.length))
     cpu = time.process_time()
     sim.advance(periods * t1)
@@ -106,16 +107,18 @@ def main() -> None:
     p.add_argument("--terms", action="append", choices=list(TERMS), help="sets of terms (repeatable; default all)")
     p.add_argument("--periods", type=float, default=8.0, help="natural periods of free decay (default 8)")
     p.add_argument("--amplitude", type=float, default=0.005, help="initial mode-1 amplitude a (m; default 0.005)")
+    p.add_argument("--numerics", type=json_object, default="{}",
+                   help="JSON SPHSettings fields over every set of terms, e.g. '{\"sound_speed\": 40}'")
     args = p.parse_args()
     if not (args.amplitude > 0 and args.periods >= 3):
         p.error(f"--amplitude {args.amplitude} must be > 0 m and --periods {args.periods} at least 3 (three crests)")
     laminar = float(laminar_damping(1)[0])
     t1 = linear_t1(Tank())
     print(f"free decay of mode 1, a = {args.amplitude} m, {args.periods:g} periods; laminar xi1 = {laminar:.5f}, "
-          f"modal default 0.01; linear T1 = {t1:.4f} s")
+          f"modal default 0.01; linear T1 = {t1:.4f} s; numerics {args.numerics or 'of the terms'}")
     for resolution in args.resolution or [10, 20]:
         for terms in args.terms or list(TERMS):
-            r = run(resolution, terms, args.periods, args.amplitude)
+            r = run(resolution, terms, args.periods, args.amplitude, args.numerics)
             print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
                   f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1, "
                   f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)

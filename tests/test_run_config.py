@@ -125,8 +125,9 @@ def test_controls_check_snapshot_times_and_threads():
 
 
 def test_a_later_setting_at_its_neutral_value_leaves_the_fingerprint_alone():
-    """sph.mass_flux came after run files existed: off (the solver before it) it is not part of the
-    record, so those runs keep their ids; on, it enters the fingerprint like every setting."""
+    """sph.mass_flux and sph.les_wall_strain came after run files existed: at the value of the solver
+    before them they are not part of the record, so those runs keep their ids; at another value they
+    enter the fingerprint like every setting."""
     sph = {**BASE, "model": "sph", "resolution": 10}
     plain = build_run_config(sph)
     off = build_run_config(sph, {"sph": {"mass_flux": False}})
@@ -134,3 +135,7 @@ def test_a_later_setting_at_its_neutral_value_leaves_the_fingerprint_alone():
     assert "mass_flux" not in plain.record()["settings"] and plain.settings.mass_flux is False
     assert off.fingerprint() == plain.fingerprint()
     assert on.record()["settings"]["mass_flux"] is True and on.fingerprint() != plain.fingerprint()
+    no_slip = build_run_config(sph, {"sph": {"les_wall_strain": "no_slip"}})
+    free_slip = build_run_config(sph, {"sph": {"les_wall_strain": "free_slip"}})
+    assert "les_wall_strain" not in plain.record()["settings"] and no_slip.fingerprint() == plain.fingerprint()
+    assert free_slip.fingerprint() != plain.fingerprint()

@@ -37,6 +37,7 @@ def test_round_trip():
         ({"cfl_acoustic": -1.0}, "sph.cfl_acoustic"),
         ({"viscosity": float("nan")}, "sph.viscosity"),
         ({"nonsense": 1}, "sph.nonsense"),
+        ({"les_wall_strain": "partial"}, "sph.les_wall_strain"),
     ],
 )
 def test_bad_values_name_the_key(data, field):

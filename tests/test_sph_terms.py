@@ -92,6 +92,31 @@ def test_les_closures():
     assert eddy_viscosity(0.18, 0.02, 0.5, 4.0) == pytest.approx((0.18 * 0.02 * 0.5) ** 2 * 4.0)
 
 
+@pytest.mark.parametrize("wall_strain", ["no_slip", "free_slip"])
+def test_les_wall_strain_decides_whether_the_wall_shear_makes_eddy_viscosity(wall_strain):
+    """Plug flow u = (0.2 m/s, 0) over the bottom, the bulk strain-free: with the no-slip ghosts'
+    -u the rows next to the bottom see a shear of order 2u/dr and get nu_T >> nu, with the free-slip
+    ghosts (normal component reversed, the tangential kept) they see none and nu_T = 0; the bulk
+    has nu_T = 0 either way. Away from the side walls, whose normal the flow crosses."""
+    scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
+    settings = SPHSettings.preset("reference", resolution=N, shifting="none", van_driest=False,
+                                  les_wall_strain=wall_strain)
+    model = Model.build(scene, settings)
+    st = lattice(model, RHO0)
+    u = np.full_like(st.x, 0.2)
+    out = evaluate_lattice(model, st.x, st.y, u, np.zeros_like(u), st.rho, st.mass)
+    away = (st.x > 2 * model.support) & (st.x < 1 - 2 * model.support)
+    bottom = away & (st.y < model.dy)
+    bulk = away & (st.y > model.support) & (st.y < 0.35 - 2 * model.support)
+    nu = settings.viscosity
+    assert bottom.sum() > 0 and bulk.sum() > 0
+    np.testing.assert_allclose(out.numax[bulk], nu, rtol=1e-9)
+    if wall_strain == "no_slip":
+        assert out.numax[bottom].min() > 100 * nu
+    else:
+        np.testing.assert_allclose(out.numax[bottom], nu, rtol=1e-9)
+
+
 @pytest.mark.parametrize("cap", [0.0, 0.1])
 def test_dynamic_diffusion_coefficient_from_a_linear_velocity_field(cap):
     """u = (a x + b y, c x - a y): the renormalised gradient is exact, so in the interior

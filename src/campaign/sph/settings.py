@@ -53,6 +53,12 @@ SURFACE_SHIFTING = {
 }
 """What shifting does to particles in the free-surface band."""
 
+LES_WALL_STRAIN = {
+    "no_slip": "the strain of nu_T sees the wall ghosts' no-slip velocity -u (the reference study)",
+    "free_slip": "the strain of nu_T sees the ghosts' free-slip velocity: the unresolved wall shear stays out",
+}
+"""Which ghost velocity the Smagorinsky strain |D| reads at the walls (SPHSettings docstring says why)."""
+
 VICINITY_SHIFTING = {
     "full": "no rule below the band: the rows under it are shifted in full (Sun 2019 as sph-method.md 5.2)",
     "tangential": "interior particles within R of a free-surface particle keep the tangential part (Sun 2017)",
@@ -109,6 +115,13 @@ class SPHSettings:
     between the dynamic and the acoustic scales; with it the diffusion bound (>= 2 h/c0 at
     C_d = 0.05) never undercuts the acoustic one (1.2 h/c0).
     les / smagorinsky / van_driest / van_driest_a: Smagorinsky sub-grid viscosity nu_T = (Cs l f_vD)^2 |D|.
+    les_wall_strain: a key of LES_WALL_STRAIN. With "no_slip" a particle dr/2 from a wall sees the
+    shear 2u/dr of its mirror ghost, so nu_T ~ (Cs R)^2 2u/dr and the wall stress rho nu_T 2u/dr ~
+    2 rho (Cs R/dr)^2 u^2 (f_vD ~ 1 at y+ = 40-60): a drag that does not fall with dr, where the
+    physical boundary layer (sqrt(2 nu/sigma1) = 0.6 mm) is unresolved at any campaign N
+    (benchmarks/mode_damping.py: mode 1's damping at a = 0.1 m is 0.019 at N = 10 and 20 with LES,
+    0.005 without). "free_slip" computes |D| from the free-slip ghosts instead; the viscous term
+    keeps the no-slip wall either way.
     filter_length_ratio: LES filter length l in kernel supports R.
     artificial_viscosity: alpha of the Monaghan-type viscosity rho0 alpha h c0 (0: off).
     tensile_correction: Sun 2018 switch p_j - p_i where p_i < 0.
@@ -168,6 +181,7 @@ class SPHSettings:
     smagorinsky: float = 0.18
     van_driest: bool = True
     van_driest_a: float = 26.0
+    les_wall_strain: str = "no_slip"
     filter_length_ratio: float = 1.0
     artificial_viscosity: float = 0.0
     tensile_correction: bool = False
@@ -195,7 +209,7 @@ class SPHSettings:
     compressibility_margin: float = 1.5
     min_dt_ratio: float = 0.05
 
-    FINGERPRINT_NEUTRAL = {"mass_flux": False}
+    FINGERPRINT_NEUTRAL = {"mass_flux": False, "les_wall_strain": "no_slip"}
     """Fields added after run files existed, at the value that reproduces the solver before them: a
     run's fingerprint (campaign.config.RunConfig.record) leaves them out at that value, so the ids of
     the runs already computed stay valid; any other value enters the fingerprint like every field."""
@@ -220,6 +234,7 @@ class SPHSettings:
             "shifting": SHIFTING_LAWS,
             "surface_shifting": SURFACE_SHIFTING,
             "vicinity_shifting": VICINITY_SHIFTING,
+            "les_wall_strain": LES_WALL_STRAIN,
             "startup": STARTUPS,
             "dt_length": DT_LENGTHS,
             "probe_method": PROBE_METHODS,

@@ -46,8 +46,8 @@ P_ALPHA, P_RT, P_WDR, P_CSH, P_CLIP, P_LENGTH, P_HEIGHT, P_HS = 10, 11, 12, 13, 
 P_NUDCAP, P_USCALE = 18, 19
 N_PRM = 20
 # switches
-S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT, S_VP, S_MF = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
-N_SW = 10
+S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT, S_VP, S_MF, S_LWS = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
+N_SW = 11
 
 DIFFUSION_CODES = {"none": 0, "molteni": 1, "antuono": 2, "les": 3}
 
@@ -98,6 +98,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     filt = prm[P_FILTER]
     diff = sw[S_DIFF]
     les = sw[S_LES] != 0
+    les_free_slip = sw[S_LWS] != 0
     shifting = sw[S_SHIFT] != 0
     balanced = sw[S_SHIFT] == LAW_BALANCED
     ql = sw[S_QL] != 0
@@ -167,8 +168,12 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             rgx += drho * gx
             rgy += drho * gy
             if les:
-                du = UN[j] - U[i]
-                dv = VN[j] - V[i]
+                if les_free_slip:
+                    du = U[j] - U[i]
+                    dv = V[j] - V[i]
+                else:
+                    du = UN[j] - U[i]
+                    dv = VN[j] - V[i]
                 gxx += du * gx
                 gxy += du * gy
                 gyx += dv * gx
