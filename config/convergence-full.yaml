@@ -62,6 +62,12 @@ regions:
   - {name: flowmass_a01, model: sph, resolution: 40, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: flowmass_a03, model: sph, resolution: 40, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.03, period_ratio: 0.867}
   - {name: flowmass80_a01, model: sph, resolution: 80, numerics: {shifting: sun2019_flow, mass_flux: true}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  # --- the Smagorinsky strain read with free-slip wall ghosts (sph.settings les_wall_strain): a resolution series ---
+  - {name: lesfs20_a01, model: sph, resolution: 20, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: lesfs20_a03, model: sph, resolution: 20, numerics: {les_wall_strain: free_slip}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: lesfs_a01, model: sph, resolution: 40, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
+  - {name: lesfs_a03, model: sph, resolution: 40, numerics: {les_wall_strain: free_slip}, amplitude: 0.03, period_ratio: 0.867}
+  - {name: lesfs80_a01, model: sph, resolution: 80, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   # --- the theory models and the automatic fidelity choice on the same scenes ---
   - {name: modal_a01, model: modal, numerics: {damping: 0.01}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: modal_a03, model: modal, numerics: {damping: 0.01}, amplitude: 0.03, period_ratio: 0.867}
