@@ -33,7 +33,7 @@ from campaign.analysis.maxima import peak_offsets, refine_peaks
 from campaign.cli.options import json_object
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
-from campaign.theory.coefficients import natural_frequencies
+from campaign.theory.linear import natural_period
 from campaign.theory.damping import laminar_damping
 
 TERMS = {
@@ -77,14 +77,9 @@ def decay(t: np.ndarray, s: np.ndarray, floor: float) -> tuple[float, float, int
     return float(-slope), float(period), int(times.size)
 
 
-def linear_t1(tank: Tank) -> float:
-    """The first natural period (s) of linear potential theory for ``tank``, g = 9.81 m/s^2."""
-    return 2 * math.pi / float(natural_frequencies(1, tank.length, tank.fill_depth, 9.81)[0])
-
-
 def run(resolution: int, terms: str, periods: float, amplitude: float, numerics: dict) -> dict:
     tank = Tank()
-    t1 = linear_t1(tank)
+    t1 = natural_period(1, tank.length, tank.fill_depth, 9.81)
     sigma1 = 2 * math.pi / t1
     scene = Scene(tank=tank, sway=Sway(amplitude_ratio=0.0, period=t1),
                   probes=(Probe("eta1", 0.01), Probe("eta99", 0.99)))
@@ -113,7 +108,7 @@ def main() -> None:
     if not (args.amplitude > 0 and args.periods >= 3):
         p.error(f"--amplitude {args.amplitude} must be > 0 m and --periods {args.periods} at least 3 (three crests)")
     laminar = float(laminar_damping(1)[0])
-    t1 = linear_t1(Tank())
+    t1 = natural_period(1, Tank().length, Tank().fill_depth, 9.81)
     print(f"free decay of mode 1, a = {args.amplitude} m, {args.periods:g} periods; laminar xi1 = {laminar:.5f}, "
           f"modal default 0.01; linear T1 = {t1:.4f} s; numerics {args.numerics or 'of the terms'}")
     for resolution in args.resolution or [10, 20]:

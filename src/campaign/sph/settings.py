@@ -117,10 +117,10 @@ class SPHSettings:
     les / smagorinsky / van_driest / van_driest_a: Smagorinsky sub-grid viscosity nu_T = (Cs l f_vD)^2 |D|.
     les_wall_strain: a key of LES_WALL_STRAIN. With "no_slip" a particle dr/2 from a wall sees the
     shear 2u/dr of its mirror ghost, so nu_T ~ (Cs R)^2 2u/dr and the wall stress rho nu_T 2u/dr ~
-    2 rho (Cs R/dr)^2 u^2 (f_vD ~ 1 at y+ = 40-60): a drag that does not fall with dr, where the
-    physical boundary layer (sqrt(2 nu/sigma1) = 0.6 mm) is unresolved at any campaign N
+    2 rho (Cs R/dr)^2 u^2 (f_vD = 0.8-0.9 at y+ = 40-60): a drag that does not fall with dr, where
+    the physical boundary layer (sqrt(2 nu/sigma1) = 0.6 mm) is unresolved at any campaign N
     (benchmarks/mode_damping.py: mode 1's damping at a = 0.1 m is 0.019 at N = 10 and 20 with LES,
-    0.005 without). "free_slip" computes |D| from the free-slip ghosts instead; the viscous term
+    0.013 and 0.011 with "free_slip", 0.005 and 0.009 without LES). "free_slip" computes |D| from the free-slip ghosts instead; the viscous term
     keeps the no-slip wall either way.
     filter_length_ratio: LES filter length l in kernel supports R.
     artificial_viscosity: alpha of the Monaghan-type viscosity rho0 alpha h c0 (0: off).

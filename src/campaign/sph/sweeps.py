@@ -98,7 +98,6 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     filt = prm[P_FILTER]
     diff = sw[S_DIFF]
     les = sw[S_LES] != 0
-    les_free_slip = sw[S_LWS] != 0
     shifting = sw[S_SHIFT] != 0
     balanced = sw[S_SHIFT] == LAW_BALANCED
     ql = sw[S_QL] != 0
@@ -125,6 +124,8 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     FREE = np.zeros(n if balanced else 0, np.int8)  # balanced law: 1 where no free-surface rule applied
     fill_extended(x, y, u, v, rho, mass, parent, mx, my, length, height, fx, fy, c0, rho0,
                   X, Y, U, V, UN, VN, RHO, P, VOL)
+    # the ghost velocity the Smagorinsky strain reads: no-slip (-u) or free-slip (sph.settings les_wall_strain)
+    LU, LV = (U, V) if sw[S_LWS] != 0 else (UN, VN)
 
     # ---- sweep 1: first-order quantities, free surface, shifting
     for i in prange(n):
@@ -168,12 +169,8 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             rgx += drho * gx
             rgy += drho * gy
             if les:
-                if les_free_slip:
-                    du = U[j] - U[i]
-                    dv = V[j] - V[i]
-                else:
-                    du = UN[j] - U[i]
-                    dv = VN[j] - V[i]
+                du = LU[j] - U[i]
+                dv = LV[j] - V[i]
                 gxx += du * gx
                 gxy += du * gy
                 gyx += dv * gx
