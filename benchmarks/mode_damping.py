@@ -31,6 +31,7 @@ import numpy as np
 
 from campaign.analysis.maxima import peak_offsets, refine_peaks
 from campaign.cli.options import json_object
+from campaign.errors import InputError
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
 from campaign.theory.linear import natural_period
@@ -77,13 +78,14 @@ def decay(t: np.ndarray, s: np.ndarray, floor: float) -> tuple[float, float, int
     return float(-slope), float(period), int(times.size)
 
 
-def run(resolution: int, terms: str, periods: float, amplitude: float, numerics: dict) -> dict:
+def run(settings: SPHSettings, periods: float, amplitude: float) -> dict:
+    """Free decay of mode 1 from amplitude ``amplitude`` (m) over ``periods`` linear T1 with
+    ``settings``: its damping ratio, crest count, period error against T1 and CPU s per simulated s."""
     tank = Tank()
     t1 = natural_period(1, tank.length, tank.fill_depth, 9.81)
     sigma1 = 2 * math.pi / t1
     scene = Scene(tank=tank, sway=Sway(amplitude_ratio=0.0, period=t1),
                   probes=(Probe("eta1", 0.01), Probe("eta99", 0.99)))
-    settings = SPHSettings.preset("reference", resolution=resolution, **{**TERMS[terms], **numerics})
     sim = Simulation(scene, settings, t1 / 50, initial_elevation=lambda x: amplitude * np.cos(math.pi * x / tank.length))
     cpu = time.process_time()
     sim.advance(periods * t1)
@@ -91,7 +93,7 @@ def run(resolution: int, terms: str, periods: float, amplitude: float, numerics:
     t, eta = sim.series()
     s = 0.5 * (eta[0] - eta[1]) * tank.length  # m
     rate, period, count = decay(t, s, 0.1 * amplitude)
-    return {"resolution": resolution, "terms": terms, "xi": rate / sigma1, "crests": count,
+    return {"xi": rate / sigma1, "crests": count,
             "period_error": period / t1 - 1,
             "cpu_per_s": cpu / (periods * t1)}
 
@@ -111,12 +113,17 @@ def main() -> None:
     t1 = natural_period(1, Tank().length, Tank().fill_depth, 9.81)
     print(f"free decay of mode 1, a = {args.amplitude} m, {args.periods:g} periods; laminar xi1 = {laminar:.5f}, "
           f"modal default 0.01; linear T1 = {t1:.4f} s; numerics {args.numerics or 'of the terms'}")
-    for resolution in args.resolution or [10, 20]:
-        for terms in args.terms or list(TERMS):
-            r = run(resolution, terms, args.periods, args.amplitude, args.numerics)
-            print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
-                  f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1, "
-                  f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
+    cases = [(resolution, terms) for resolution in args.resolution or [10, 20] for terms in args.terms or list(TERMS)]
+    try:  # every case's settings first: a bad --numerics or --resolution stops before any run
+        settings = [SPHSettings.preset("reference", resolution=n, **{**TERMS[terms], **args.numerics})
+                    for n, terms in cases]
+    except InputError as err:
+        p.error(str(err))
+    for (resolution, terms), case_settings in zip(cases, settings):
+        r = run(case_settings, args.periods, args.amplitude)
+        print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
+              f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1, "
+              f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import argparse
 import numpy as np
 
 from campaign.analysis.wefd import maxima_statistics
+from campaign.errors import InputError
 from campaign.scene import Scene
 from campaign.theory.damping import laminar_damping
 from campaign.theory.modal import ModalSettings, integrate_many
@@ -40,14 +41,14 @@ STEP = 0.0025
 """Half-width of the central difference in eps for the local sensitivity."""
 
 
-def eta5(amplitude: float, period_ratios: list[float], damping: float) -> np.ndarray:
+def eta5(amplitude: float, period_ratios: list[float], settings: ModalSettings) -> np.ndarray:
     """eta5 mean of maxima (dimensionless) of modal runs at each forcing ratio T/T1."""
     scenes = [Scene.from_ratios(amplitude, r) for r in period_ratios]
-    results = integrate_many(scenes, ModalSettings(damping=damping), PERIODS)
+    results = integrate_many(scenes, settings, PERIODS)
     out = []
     for scene, result in zip(scenes, results):
         if result.status != "ok":
-            raise SystemExit(f"modal run at T/T1 = {scene.period_ratio:.5f}, xi = {damping} failed: {result.status}")
+            raise SystemExit(f"modal run at T/T1 = {scene.period_ratio:.5f}, xi = {settings.damping} failed: {result.status}")
         stats = maxima_statistics(result.time, result.eta, scene.sway.period, transient_periods=TRANSIENT)
         out.append(stats.eta_max_mean[PROBE])
     return np.array(out)
@@ -68,13 +69,17 @@ def main() -> None:
     if min(eps) <= -0.5:
         p.error(f"--eps {min(eps)} must be > -0.5 (a period error of less than 50 %)")
     dampings = args.damping or [float(laminar_damping(1)[0]), 0.004, 0.01]
+    try:  # every damping ratio first: a bad --damping stops before any run
+        settings = [ModalSettings(damping=xi) for xi in dampings]
+    except InputError as err:
+        p.error(f"--{err}")
     r = args.period_ratio
     print(f"A/L = {args.amplitude}, T/T1 = {r}, {PERIODS} periods from rest, maxima of the last "
           f"{PERIODS - TRANSIENT}; eta5 of the modal model at T/T1' = R / (1 + eps)")
-    for xi in dampings:
-        values = eta5(args.amplitude, [r / (1 + e) for e in eps], xi)
+    for xi, modal in zip(dampings, settings):
+        values = eta5(args.amplitude, [r / (1 + e) for e in eps], modal)
         base = values[eps.index(0.0)]
-        minus, plus = eta5(args.amplitude, [r / (1 - STEP), r / (1 + STEP)], xi)
+        minus, plus = eta5(args.amplitude, [r / (1 - STEP), r / (1 + STEP)], modal)
         slope = (np.log(plus) - np.log(minus)) / (2 * STEP)
         row = ", ".join(f"{e:+.4f}: {v:.5f} ({v / base - 1:+.1%})" for e, v in zip(eps, values))
         tolerable = ", ".join(f"{b:.0%}: |eps| < {b / abs(slope):.2%}" for b in BUDGETS)
