@@ -11,7 +11,8 @@ import xarray as xr
 
 from campaign.errors import InputError
 from campaign.fidelity.convergence import convergence_table
-from campaign.figures.convergence import _colours, plot_convergence, presets_frame, recommend_presets, row_errors
+from campaign.figures.convergence import (_colours, closest_candidate, plot_convergence, preset_candidates, presets_frame,
+                                          recommend_presets, row_errors)
 from campaign.figures.snapshot import save_figure
 
 REPO = Path(__file__).resolve().parents[1]
@@ -66,6 +67,24 @@ def test_chooser_picks_the_cheapest_configuration_within_each_budget():
     frame = presets_frame(presets)
     assert list(frame["preset"]) == ["quick", "eng", "paper", "impossible"]
     assert frame["configuration"].iloc[-1] == "none meets the budget" and math.isnan(frame["cost_cpu_s_per_s"].iloc[-1])
+    assert (frame["closest"] == "").all()                     # no closest given: nothing named
+
+
+def test_where_no_configuration_meets_a_budget_the_closest_one_is_named_with_its_worst_scene():
+    """n40 (0.3125 % at 64) has the smallest worst error of the qualifying configurations; verlet's
+    worst (2 %) is at T/T1 = 1.044, modal's (12 %) at 1.5. Only the row without a preset names it."""
+    table = convergence_table(*_drop(_study(), "noles_a01"))
+    closest = closest_candidate(table)
+    assert closest.name == "closest" and closest.configuration == "n40"
+    assert closest.error == pytest.approx(5.0 / 1600, rel=1e-9) and closest.cost == pytest.approx(64.0)
+    candidates = {c.configuration: c for c in preset_candidates(table)}
+    assert candidates["verlet"].worst_scene == (0.01, 1.044) and candidates["modal"].worst_scene == (0.01, 1.5)
+    frame = presets_frame(recommend_presets(table, {"eng": 0.03, "impossible": 1e-4}), closest)
+    assert frame["closest"].iloc[0] == ""
+    scene = f"A/L 0.01, T/T1 {closest.worst_scene[1]:g}"    # n40's two errors are equal up to rounding
+    assert frame["closest"].iloc[1] == f"n40: worst error 0.3 % at {scene}, 64 CPU s per simulated s"
+    assert frame["worst_scene"].iloc[0] == "A/L 0.01, T/T1 1.044" and frame["worst_scene"].iloc[1] == ""
+    assert closest_candidate(table, min_scenes=3) is None     # two scenes in the study: nothing qualifies
 
 
 def test_a_configuration_whose_run_broke_a_stated_bound_is_not_recommended():

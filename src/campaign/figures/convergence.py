@@ -29,6 +29,10 @@ A *configuration* is what a user picks: one region family, named by the region w
   as "not checked", exclude nothing;
 - the preset is the cheapest configuration whose error is within the budget (ties: the smaller
   error, then the name), or None when none is.
+
+``closest_candidate`` is the qualifying configuration with the smallest worst error (ties: the
+cheaper, then the name): where no configuration meets a budget, ``presets_frame`` names it, its
+worst error, the scene that sets it and its cost, so that "none" still says how far the study is.
 """
 
 from __future__ import annotations
@@ -49,8 +53,8 @@ import xarray as xr  # noqa: E402
 from campaign.analysis.bounds import broke_a_bound  # noqa: E402
 from campaign.errors import InputError  # noqa: E402
 
-__all__ = ["PRESET_BUDGETS", "Preset", "configuration_of", "row_errors", "recommend_presets", "presets_frame",
-           "plot_convergence"]
+__all__ = ["PRESET_BUDGETS", "Preset", "configuration_of", "row_errors", "preset_candidates", "recommend_presets",
+           "closest_candidate", "presets_frame", "plot_convergence"]
 
 PRESET_BUDGETS: dict[str, float] = {"quick look": 0.10, "engineering": 0.03, "paper quality": 0.01}
 """Error budgets of the presets: the worst scene's |relative error| of the WEFD mean (1 = 100 %)."""
@@ -65,9 +69,10 @@ _COLUMNS = ("region", "amplitude", "period_ratio", "resolution", "cost", "error_
 @dataclass(frozen=True)
 class Preset:
     """The configuration recommended for one error ``budget`` (fraction): its ``cost`` (mean CPU s
-    per simulated s over its measured scenes), worst-scene |relative ``error``|, its ``regions``,
-    the ``references`` its errors were measured against (``richardson`` and/or ``finest``) and on
-    how many ``scenes`` of the study's ``scenes_total`` they were measured."""
+    per simulated s over its measured scenes), worst-scene |relative ``error``| and that scene
+    (``worst_scene``: A/L, T/T1), its ``regions``, the ``references`` its errors were measured
+    against (``richardson`` and/or ``finest``) and on how many ``scenes`` of the study's
+    ``scenes_total`` they were measured."""
 
     name: str
     budget: float
@@ -75,6 +80,7 @@ class Preset:
     regions: tuple[str, ...]
     cost: float
     error: float
+    worst_scene: tuple[float, float]
     references: tuple[str, ...]
     scenes: int
     scenes_total: int
@@ -114,29 +120,37 @@ def row_errors(table: xr.Dataset) -> pd.DataFrame:
     return frame
 
 
-def recommend_presets(table: xr.Dataset, budgets: Mapping[str, float] = PRESET_BUDGETS,
-                      min_scenes: int = 2) -> dict[str, Preset | None]:
-    """The cheapest configuration within each error budget (the rule of the module docstring)."""
+def preset_candidates(table: xr.Dataset, min_scenes: int = 2) -> list[Preset]:
+    """Every configuration that qualifies under the module docstring's rule, whatever its error
+    (``name`` empty, ``budget`` NaN): measured on at least ``min_scenes`` scenes, with a known cost,
+    none of its runs past a stated stability bound."""
     if isinstance(min_scenes, bool) or not isinstance(min_scenes, int) or min_scenes < 1:
         raise InputError("min_scenes", min_scenes, "an integer >= 1")
-    for name, budget in budgets.items():
-        if not (isinstance(budget, (int, float)) and math.isfinite(budget) and budget > 0):
-            raise InputError(f"budgets[{name!r}]", budget, "must be a finite fraction > 0 (0.03 = 3 %)")
     frame = row_errors(table)
     total = len(set(zip(frame["amplitude"], frame["period_ratio"])))
     candidates = []
     for configuration, rows in frame.groupby("configuration"):
         measured = rows[np.isfinite(rows["error"])]
         costs = measured["cost"][np.isfinite(measured["cost"])]
-        if costs.empty or len(set(zip(measured["amplitude"], measured["period_ratio"]))) < min_scenes:
+        scenes = set(zip(measured["amplitude"], measured["period_ratio"]))
+        if costs.empty or len(scenes) < min_scenes or rows["broke_bounds"].any():
             continue
-        if rows["broke_bounds"].any():
-            continue
+        worst = measured.loc[measured["error"].idxmax()]
         candidates.append(Preset(
             name="", budget=math.nan, configuration=str(configuration), regions=tuple(sorted(rows["region"].unique())),
-            cost=float(costs.mean()), error=float(measured["error"].max()),
-            references=tuple(sorted(measured["reference"].unique())),
-            scenes=len(set(zip(measured["amplitude"], measured["period_ratio"]))), scenes_total=total))
+            cost=float(costs.mean()), error=float(worst["error"]),
+            worst_scene=(float(worst["amplitude"]), float(worst["period_ratio"])),
+            references=tuple(sorted(measured["reference"].unique())), scenes=len(scenes), scenes_total=total))
+    return candidates
+
+
+def recommend_presets(table: xr.Dataset, budgets: Mapping[str, float] = PRESET_BUDGETS,
+                      min_scenes: int = 2) -> dict[str, Preset | None]:
+    """The cheapest configuration within each error budget (the rule of the module docstring)."""
+    for name, budget in budgets.items():
+        if not (isinstance(budget, (int, float)) and math.isfinite(budget) and budget > 0):
+            raise InputError(f"budgets[{name!r}]", budget, "must be a finite fraction > 0 (0.03 = 3 %)")
+    candidates = preset_candidates(table, min_scenes)
     chosen: dict[str, Preset | None] = {}
     for name, budget in budgets.items():
         fits = sorted((c for c in candidates if c.error <= budget), key=lambda c: (c.cost, c.error, c.configuration))
@@ -144,15 +158,35 @@ def recommend_presets(table: xr.Dataset, budgets: Mapping[str, float] = PRESET_B
     return chosen
 
 
-def presets_frame(presets: Mapping[str, Preset | None]) -> pd.DataFrame:
-    """The presets as a table (one row each; empty fields where no configuration meets the budget)."""
+def closest_candidate(table: xr.Dataset, min_scenes: int = 2) -> Preset | None:
+    """The qualifying configuration with the smallest worst error (ties: the cheaper, then the
+    name), named "closest"; None when no configuration qualifies."""
+    candidates = sorted(preset_candidates(table, min_scenes), key=lambda c: (c.error, c.cost, c.configuration))
+    return replace(candidates[0], name="closest") if candidates else None
+
+
+def _scene_text(scene: tuple[float, float]) -> str:
+    """A scene as the README writes it: ``A/L 0.01, T/T1 1.044``."""
+    return f"A/L {scene[0]:g}, T/T1 {scene[1]:g}"
+
+
+def presets_frame(presets: Mapping[str, Preset | None], closest: Preset | None = None) -> pd.DataFrame:
+    """The presets as a table (one row each; empty fields where no configuration meets the budget,
+    whose ``closest`` column then names ``closest``: the configuration nearest to any budget, its
+    worst error, the scene that sets it and its cost)."""
     rows = []
     for name, p in presets.items():
+        near = ""
+        if p is None and closest is not None:
+            near = (f"{closest.configuration}: worst error {100 * closest.error:.1f} % at "
+                    f"{_scene_text(closest.worst_scene)}, {closest.cost:.3g} CPU s per simulated s")
         rows.append({"preset": name, "budget": p.budget if p else math.nan,
                      "configuration": p.configuration if p else "none meets the budget",
                      "regions": " ".join(p.regions) if p else "", "cost_cpu_s_per_s": p.cost if p else math.nan,
-                     "worst_error": p.error if p else math.nan, "reference": " ".join(p.references) if p else "",
-                     "scenes": f"{p.scenes} of {p.scenes_total}" if p else ""})
+                     "worst_error": p.error if p else math.nan,
+                     "worst_scene": _scene_text(p.worst_scene) if p else "",
+                     "reference": " ".join(p.references) if p else "",
+                     "scenes": f"{p.scenes} of {p.scenes_total}" if p else "", "closest": near})
     return pd.DataFrame(rows)
 
 
