@@ -7,7 +7,10 @@ decay rate, so the damping ratio is xi = -slope / sigma1 (sigma1 = 2 pi / T1), a
 the zero crossings' times against their index gives the mode's period in SPH. Near resonance the forced
 response hangs on that period: undamped and linear, eta ~ 1 / (sigma1^2 - sigma^2), so at
 T/T1 = 1.044 d ln(eta) / d ln(sigma1) = -2 / (1 - (T1/T)^2) = -24, and a period 0.5 % off moves
-the resonant scene's maxima by about 12 %. The damping ratio is printed
+the resonant scene's maxima by about 12 %. The period is printed against the incompressible T1
+and against the weakly compressible tank's own, T1 (1 + c0 correction) (campaign.theory.linear.
+compressible_period_ratio: +0.23 % at c0 = 20 m/s), which an exact solver at that c0 would show.
+The damping ratio is printed
 against the laminar boundary-layer value of the same tank (campaign.theory.damping, 2D: bottom
 and end walls, water nu = 1e-6 m^2/s), the modal runs' default xi = 0.01, and with the CPU seconds
 per simulated second. Why: a forced run's maxima near resonance, and its transient's decay in a
@@ -34,7 +37,8 @@ from campaign.cli.options import json_object
 from campaign.errors import InputError
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
-from campaign.theory.linear import natural_period
+from campaign.sph.model import sound_speed
+from campaign.theory.linear import compressible_period_ratio, natural_period
 from campaign.theory.damping import laminar_damping
 
 TERMS = {
@@ -93,8 +97,11 @@ def run(settings: SPHSettings, periods: float, amplitude: float) -> dict:
     t, eta = sim.series()
     s = 0.5 * (eta[0] - eta[1]) * tank.length  # m
     rate, period, count = decay(t, s, 0.1 * amplitude)
-    return {"xi": rate / sigma1, "crests": count,
+    c0 = sound_speed(settings, scene.gravity, tank.fill_depth)
+    return {"xi": rate / sigma1, "crests": count, "sound_speed": c0,
             "period_error": period / t1 - 1,
+            "compressible_period_error": period / (t1 * compressible_period_ratio(1, c0, tank.length, tank.fill_depth,
+                                                                                  scene.gravity)) - 1,
             "cpu_per_s": cpu / (periods * t1)}
 
 
@@ -122,7 +129,8 @@ def main() -> None:
     for (resolution, terms), case_settings in zip(cases, settings):
         r = run(case_settings, args.periods, args.amplitude)
         print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
-              f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1, "
+              f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1 "
+              f"({100 * r['compressible_period_error']:+.2f} % from the c0 = {r['sound_speed']:.3g} m/s tank's), "
               f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
 
 

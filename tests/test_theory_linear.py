@@ -10,6 +10,7 @@ from campaign.errors import InputError
 from campaign.scene import Probe, Scene, Tank
 from campaign.theory.coefficients import forcing_coefficients
 from campaign.theory.linear import (
+    compressible_period_ratio,
     linear_eta_max,
     linear_modal_amplitudes,
     linear_series,
@@ -141,3 +142,26 @@ def test_bad_arguments_are_named():
         linear_series(scene, [0.0], damping=1.5)
     with pytest.raises(InputError, match="start"):
         linear_series(scene, [0.0], start="sudden")
+
+
+@pytest.mark.parametrize("mode", [1, 3])
+def test_compressibility_lengthens_the_period_as_its_large_c0_expansion_says(mode):
+    """T(c0)/T - 1 against G omega^2 / (4 k^2 c0^2), G = 1 + 2kh / sinh(2kh): the expansion's own
+    error is O(c0^-4), so it must agree to about 1 % of the excess at c0 = 40 and far better at
+    400; the excess falls like 1 / c0^2 and vanishes for an incompressible fluid."""
+    length, depth, g = 1.0, 0.35, 9.81
+    k = mode * math.pi / length
+    omega = 2 * math.pi / natural_period(mode, length, depth, g)
+    big_g = 1 + 2 * k * depth / math.sinh(2 * k * depth)
+    for c0, tolerance in ((40.0, 1e-2), (400.0, 1e-4)):
+        excess = compressible_period_ratio(mode, c0, length, depth, g) - 1
+        assert excess == pytest.approx(big_g * omega**2 / (4 * k**2 * c0**2), rel=tolerance)
+    assert 0 < compressible_period_ratio(mode, 80.0) - 1 < compressible_period_ratio(mode, 20.0) - 1
+    assert compressible_period_ratio(mode, 1e6) == pytest.approx(1.0, abs=1e-10)
+
+
+def test_compressible_period_needs_a_sound_speed_above_the_phase_speed():
+    with pytest.raises(InputError, match="sound_speed"):
+        compressible_period_ratio(1, 1.0)   # the first mode's phase speed is 1.58 m/s
+    with pytest.raises(InputError, match="mode"):
+        compressible_period_ratio(0, 20.0)

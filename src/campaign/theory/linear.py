@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import brentq
 
 from campaign.errors import InputError
 from campaign.scene import Scene
@@ -31,6 +32,7 @@ __all__ = [
     "STARTS",
     "natural_period",
     "natural_periods",
+    "compressible_period_ratio",
     "linear_modal_amplitudes",
     "steady_amplitudes",
     "linear_eta_max",
@@ -67,6 +69,31 @@ def natural_period(mode: int, length: float = 1.0, depth: float = 0.35, gravity:
 def natural_periods(n_modes: int, length: float = 1.0, depth: float = 0.35, gravity: float = 9.81) -> np.ndarray:
     """T_n (s) for n = 1 .. n_modes."""
     return 2.0 * math.pi / natural_frequencies(n_modes, length, depth, gravity)
+
+
+def compressible_period_ratio(mode: int, sound_speed: float, length: float = 1.0, depth: float = 0.35,
+                              gravity: float = 9.81) -> float:
+    """T_n(c0) / T_n: how much a fluid of sound speed ``sound_speed`` (c0, m/s) lengthens mode
+    ``mode``'s natural period against the incompressible T_n (a weakly compressible solver's own
+    period, not an error of it).
+
+    Linear potential flow with d^2 phi / dt^2 = c0^2 lap(phi) and the free-surface condition
+    phi_tt + g phi_z = 0 gives phi ~ cos(k x) cosh(m (z + h)) with m^2 = k^2 - omega^2 / c0^2, so
+    omega^2 = g m tanh(m h), k = n pi / L (the hydrostatic density variation, g h / c0^2, is left
+    out). For large c0 the ratio is 1 + G omega^2 / (4 k^2 c0^2), G = 1 + 2 k h / sinh(2 k h): at the
+    reference scene +0.23 % for c0 = 20 m/s, +0.015 % for 80 m/s.
+    """
+    if not (isinstance(mode, (int, np.integer)) and mode >= 1):
+        raise InputError("mode", mode, "must be an integer >= 1")
+    k = mode * math.pi / length
+    omega = 2.0 * math.pi / natural_period(int(mode), length, depth, gravity)
+    if not (math.isfinite(sound_speed) and sound_speed > omega / k):
+        raise InputError("sound_speed", sound_speed, f"must exceed the mode's phase speed {omega / k:.4g} m/s")
+    def residual(w: float) -> float:  # increasing in w: w^2 grows, g m tanh(m h) falls
+        m = math.sqrt(max(k * k - (w / sound_speed) ** 2, 0.0))
+        return w * w - gravity * m * math.tanh(m * depth)
+
+    return omega / brentq(residual, 0.0, k * sound_speed, xtol=1e-14, rtol=1e-15)
 
 
 def steady_amplitudes(amplitude: float, omega, sigma: np.ndarray, P: np.ndarray, damping: float = 0.0) -> np.ndarray:
