@@ -12,7 +12,8 @@
 # noshift10_* and noshift_* shifting off on every scene at N = 10, 20; quiet10_a01 and quiet_a01
 # shifting and LES off (what fidelity: auto gives a scene of wave slope below 0.1) at N = 10, 20;
 # noles10_a01 LES off at N = 10; lesfs10_a01, lesfs_a01, lesfs40_a01 the LES strain read with free-slip
-# wall ghosts at N = 10, 20, 40 (N = 40 on T/T1 = 0.55 and 1.044 only).
+# wall ghosts at N = 10, 20, 40 (every A/L = 0.01 scene: a configuration not run where it may break a
+# stated bound would pass the preset rule unjudged there).
 # Scenes: A/L = 0.01 at T/T1 = 1.5 (linear regime), 1.044 (resonant peak), 0.55 (third mode);
 #         A/L = 0.03 at T/T1 = 0.867 (violent).
 # Protocol: 16 forcing periods from rest, the WEFD point from the maxima of the last 8. That is
@@ -51,7 +52,7 @@ regions:
   # --- the Smagorinsky strain without the unresolved wall shear (sph.settings les_wall_strain) ---
   - {name: lesfs10_a01, model: sph, resolution: 10, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: lesfs_a01, model: sph, resolution: 20, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
-  - {name: lesfs40_a01, model: sph, resolution: 40, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044]}
+  - {name: lesfs40_a01, model: sph, resolution: 40, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   # --- the balanced shifting law on every scene, at N = 10 and 20 (a candidate default) ---
   - {name: balanced10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
