@@ -34,7 +34,7 @@ import numpy as np
 
 from campaign.analysis.maxima import peak_offsets, refine_peaks
 from campaign.cli.options import json_object
-from campaign.errors import InputError
+from campaign.errors import InputError, SolverDivergence
 from campaign.scene import Probe, Scene, Sway, Tank
 from campaign.sph import Simulation, SPHSettings
 from campaign.sph.model import sound_speed
@@ -127,7 +127,11 @@ def main() -> None:
     except InputError as err:
         p.error(str(err))
     for (resolution, terms), case_settings in zip(cases, settings):
-        r = run(case_settings, args.periods, args.amplitude)
+        try:
+            r = run(case_settings, args.periods, args.amplitude)
+        except SolverDivergence as err:  # a named stop is this case's outcome, the others still run
+            print(f"N = {resolution:3d} {terms:>12}: stopped, {err}", flush=True)
+            continue
         print(f"N = {resolution:3d} {terms:>12}: xi = {r['xi']:.5f} ({r['xi'] / laminar:.1f} x laminar, "
               f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1 "
               f"({100 * r['compressible_period_error']:+.2f} % from the c0 = {r['sound_speed']:.3g} m/s tank's), "
