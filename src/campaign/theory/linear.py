@@ -83,12 +83,11 @@ def compressible_period_ratio(mode: int, sound_speed: float, length: float = 1.0
     out). For large c0 the ratio is 1 + G omega^2 / (4 k^2 c0^2), G = 1 + 2 k h / sinh(2 k h): at the
     reference scene +0.23 % for c0 = 20 m/s, +0.015 % for 80 m/s.
     """
-    if not (isinstance(mode, (int, np.integer)) and mode >= 1):
-        raise InputError("mode", mode, "must be an integer >= 1")
+    omega = 2.0 * math.pi / natural_period(mode, length, depth, gravity)  # checks ``mode``
     k = mode * math.pi / length
-    omega = 2.0 * math.pi / natural_period(int(mode), length, depth, gravity)
     if not (math.isfinite(sound_speed) and sound_speed > omega / k):
         raise InputError("sound_speed", sound_speed, f"must exceed the mode's phase speed {omega / k:.4g} m/s")
+
     def residual(w: float) -> float:  # increasing in w: w^2 grows, g m tanh(m h) falls
         m = math.sqrt(max(k * k - (w / sound_speed) ** 2, 0.0))
         return w * w - gravity * m * math.tanh(m * depth)
