@@ -8,7 +8,7 @@ window) against the reference (maxima from ``--transient`` periods to the end of
 at every probe (largest over the probes with a mean above 10% of the largest) and at eta5; the
 standard run's error (transient 80, 100 periods) is printed beside it for comparison.
 
-    python benchmarks/adaptive_stop.py [--max-periods 300] [--tolerance 0.005] [--window 20]
+    python studies/adaptive_stop.py [--max-periods 300] [--tolerance 0.005] [--window 20]
 
 ``--runfile PATH`` (repeatable) scores the rule on finished run files of any model instead (for
 example a long SPH run): the reference is the file's own maxima from ``--transient`` periods to

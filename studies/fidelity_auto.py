@@ -11,7 +11,7 @@ periods, WEFD window after 80. Two comparisons:
 2. ceiling sph: how many points ``auto`` sends to SPH(N), and the SPH cost saved, from the
    measured wall seconds per simulated second at N (``--sph-cost``, benchmarks/sph_throughput.py).
 
-    python benchmarks/fidelity_auto.py [--periods 150] [--transient 80] [--sph-cost 35.7 --resolution 40]
+    python studies/fidelity_auto.py [--periods 150] [--transient 80] [--sph-cost 35.7 --resolution 40]
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ all-SPH at the points where auto ran theory, and at those where it ran SPH with 
 (elsewhere they are the same run). The modal column
 says how far SPH at N itself is from weakly nonlinear theory at the same points.
 
-    python benchmarks/fidelity_auto_sph.py [--resolution 10] [--amplitudes 0.01 0.03]
+    python studies/fidelity_auto_sph.py [--resolution 10] [--amplitudes 0.01 0.03]
         [--ratios 0.5:1.6:0.1] [--periods 30] [--transient 15] [--jobs 2]
 """
 

@@ -9,7 +9,7 @@ over +-dr at x = L/2). The forced amplitude of each is the least-squares fit of 
 one of +-5 % around theory's that minimises the residual). Linear theory (201 modes) gives eta5
 and the left-half volume; ``at the model's T1`` recomputes them with the fitted first period.
 
-    python benchmarks/forced_sway_probes.py [--resolution 20] [--periods 15] [--numerics '{"vicinity_shifting": "none"}']
+    python studies/forced_sway_probes.py [--resolution 20] [--periods 15] [--numerics '{"vicinity_shifting": "none"}']
 """
 
 from __future__ import annotations

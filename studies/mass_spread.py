@@ -8,7 +8,7 @@ the largest change |ratio - 1| (analysis.bounds.mass_deviation's measure, bound 
 relative change of the total mass. With fixed masses every ratio stays 1. Nothing is asserted:
 the question is whether the spread levels off or keeps growing.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/mass_spread.py A0.05-T0.5 [--resolution 10] [--periods 8] \
+    NUMBA_NUM_THREADS=1 python studies/mass_spread.py A0.05-T0.5 [--resolution 10] [--periods 8] \
         [--every 2] [--numerics '{"shifting": "sun2019_flow", "mass_flux": true}']
 
 Measured 2026-12-17 (N = 10, one thread beside another run, solver of bab46d7; the figures are

@@ -14,10 +14,10 @@ The damping ratio is printed
 against the laminar boundary-layer value of the same tank (campaign.theory.damping, 2D: bottom
 and end walls, water nu = 1e-6 m^2/s), the modal runs' default xi = 0.01, and with the CPU seconds
 per simulated second. Why: a forced run's maxima near resonance, and its transient's decay in a
-finite window, are set by this damping (README, "Model only what a scene requires"), so it is the
+finite window, are set by this damping (docs/accuracy.md, "The free decay of mode 1"), so it is the
 error the terms and the resolution trade against cost.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/mode_damping.py [--resolution 10 --resolution 20] \
+    NUMBA_NUM_THREADS=1 python studies/mode_damping.py [--resolution 10 --resolution 20] \
         [--terms reference --terms quiet] [--periods 8] [--amplitude 0.005] [--numerics '{"sound_speed": 40}']
 
 Terms: ``reference`` (every term on), ``les-off``, ``shifting-off``, ``quiet`` (both off: what

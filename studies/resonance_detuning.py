@@ -8,12 +8,12 @@ detuning is its dominant dependence) at R / (1 + eps) over the convergence study
 periods from rest, the maxima of the last 8, config/convergence.yaml) for several damping ratios,
 and prints eta5 (the probe 5 cm from the left wall), its change against eps = 0, the local
 sensitivity d ln(eta5) / d eps (central difference) and the period error that keeps eta5 within
-10 %, 3 % and 1 %: what a solver's free-decay period (benchmarks/mode_damping.py) must reach for
+10 %, 3 % and 1 %: what a solver's free-decay period (studies/mode_damping.py) must reach for
 the resonant scene to be converged to a preset's budget. For comparison, the undamped linear
 steady state eta ~ 1 / (sigma1'^2 - sigma^2) gives d ln(eta) / d eps = 2 / (1 - (T1/T)^2), +24 at
 T/T1 = 1.044: a shorter solver period (eps < 0) moves the forcing away from resonance.
 
-    python benchmarks/resonance_detuning.py [--amplitude 0.01] [--period-ratio 1.044] \
+    python studies/resonance_detuning.py [--amplitude 0.01] [--period-ratio 1.044] \
         [--damping 0.00038 --damping 0.004 --damping 0.01] [--eps -0.005 --eps 0.005 ...]
 """
 

@@ -7,13 +7,13 @@ definition: gain of E_k + E_p + E_c - W_frame over the run's energy scale), wall
 and, per stretch of ``--stretch`` seconds, the energy budget change (J/m) and the mean of the
 kinetic energy, so a slow drift shows against the run's own level. Prints; asserts nothing.
 
-    python benchmarks/run_file_bounds.py RUN.nc [RUN.nc ...] [--stretch 50]
+    python studies/run_file_bounds.py RUN.nc [RUN.nc ...] [--stretch 50]
 
 Measured on the speed-accuracy study's reference runs (solver of c392607, 16 periods): density
 deviation 0.009-0.011 and volume drift below 5e-4 everywhere; energy budget -0.83 / -0.79 / -0.73
 at T/T1 = 1.044 (N = 10 / 20 / 40), -0.80 / -0.61 at 0.55 (N = 10 / 40), -0.87 / -0.82 at A/L = 0.03,
 T/T1 = 0.867 (N = 10 / 20): dissipated; but +0.18 / +0.052 at T/T1 = 1.5 (N = 10 / 40), where the
-motion is small and the shifting's still-water lift (benchmarks/still_water_lift.py) shows.
+motion is small and the shifting's still-water lift (studies/still_water_lift.py) shows.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ and the share of samples at which each time-step bound was active.
 ``campaign.fidelity.stability``; the workflow target ``stability_table``
 (workflow/rules/stability.smk) runs the same cases as Snakemake jobs.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/stability_matrix.py [--resolution 10] [--periods 8] [--only NAME] \
+    NUMBA_NUM_THREADS=1 python studies/stability_matrix.py [--resolution 10] [--periods 8] [--only NAME] \
         [--max-wall 1800] [--json rows.json] [--numerics '{"shifting": "sun2019_balanced"}'] [--physics auto]
 
 Measured (N = 10, 8 periods, one thread beside another run, 8.5 minutes, solver of 2ba41ee: vicinity
@@ -19,7 +19,7 @@ cfl-acoustic-0.6 (energy +0.003, level 0.003 dr) and 1.5, fill-0.1, fill-0.6, st
 (300 s: level 0.003 dr, energy -0.005); stopped: roof (weakly compressible rule at t = 1.03 s),
 c0-below and c0-far-below (the rule at t = 2.96 s and 0), cfl-diffusion-0.1 (time-step floor,
 t = 3.49 s) and cfl-diffusion-0.2 (the rule at t = 0.73 s); violated: still-300s (energy gain
-0.82, level 0.022 dr: particle shifting packs the surface band, benchmarks/still_water_lift.py).
+0.82, level 0.022 dr: particle shifting packs the surface band, studies/still_water_lift.py).
 2026-12-16 (solver of 962f39d, one thread beside two others): ``--only still-300s --only forced-300s
 --numerics '{"shifting": "sun2019_flow"}'``: still-300s stable (energy -0.015, level 0.0024 dr,
 947 s wall), forced-300s violated (energy +0.41, 1117 s); ``--only forced-300s --numerics

@@ -12,7 +12,7 @@ displacement (dr) and mean rho/rho0 - 1. Nothing is asserted.
 A lift of the mass-mean height with the probe level and the volume unchanged means the particles'
 positions no longer follow their volumes m/rho: the band at the surface packs tighter.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/still_water_lift.py [--resolution 10] [--duration 50] \
+    NUMBA_NUM_THREADS=1 python studies/still_water_lift.py [--resolution 10] [--duration 50] \
         [--numerics '{"surface_shifting": "none"}']
 
 Measured (2026-12-15, one thread beside a two-thread run on the shared 2-core box, solver of

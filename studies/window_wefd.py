@@ -8,10 +8,10 @@ form a resolution series (SPH, one scene, distinct N), also prints the observed 
 Richardson extrapolation of the three finest (campaign.fidelity.convergence.richardson) and each
 file's error against it and against the finest.
 
-    python benchmarks/window_wefd.py RUN.nc [RUN.nc ...] [--from-period 8] [--to-period 14] [--probe eta5]
+    python studies/window_wefd.py RUN.nc [RUN.nc ...] [--from-period 8] [--to-period 14] [--probe eta5]
 
-Measured (2026-12-15): the study's T/T1 = 0.55 series, N = 80 stopped at period 14.26, README
-"The speed-accuracy study".
+Measured (2026-12-15): the study's T/T1 = 0.55 series, N = 80 stopped at period 14.26,
+docs/accuracy.md.
 """
 
 from __future__ import annotations
