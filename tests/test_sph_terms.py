@@ -35,8 +35,12 @@ def evaluate_lattice(model, x, y, u, v, rho, mass, fx=0.0, fy=-9.81):
     return out
 
 
-def rates_at_rest(diffusion, fx, fy=-9.81):
-    """Lattice in the hydrostatic state of the body force f = (fx, fy): p = rho0 f.(r - r_s) >= 0."""
+def rates_at_rest(diffusion, fx, fy=-9.81, strain=None):
+    """Lattice in the hydrostatic state of the body force f = (fx, fy): p = rho0 f.(r - r_s) >= 0.
+
+    ``strain`` = (a, b, c) gives the particles the divergence-free velocity u = (a x + b y, c x - a y)
+    (1/s): the density is still hydrostatic, but the strain makes the dynamic diffusivity nu_delta
+    of delta-LES nonzero (at rest it is zero, and its diffusion with it)."""
     scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
     settings = SPHSettings.preset("reference", resolution=N, density_diffusion=diffusion, shifting="none")
     model = Model.build(scene, settings)
@@ -45,19 +49,42 @@ def rates_at_rest(diffusion, fx, fy=-9.81):
     # exact compressible hydrostatics of the linear EOS: d rho / rho = f.dr / c0^2
     rho = RHO0 * np.exp((fx * (st.x - ref[0]) + fy * (st.y - ref[1])) / model.sound_speed**2)
     mass = rho * model.dx * model.dy
-    return st, model, evaluate_lattice(model, st.x, st.y, st.u, st.v, rho, mass, fx, fy)
+    u, v = st.u, st.v
+    if strain is not None:
+        a, b, c = strain
+        u, v = a * st.x + b * st.y, c * st.x - a * st.y
+    return st, model, evaluate_lattice(model, st.x, st.y, u, v, rho, mass, fx, fy)
+
+
+STRAIN = (0.03, 0.05, -0.01)
+"""|D| = 0.10 1/s in the bulk: nu_delta = (6 R)^2 |D| from 0.026 m^2/s up to the cap 0.1 h c0 = 0.1
+m^2/s (reached next to the walls and the surface, where the mirror and the truncated kernel change
+the velocity gradient), so the pairwise harmonic means differ from pair to pair."""
 
 
 @pytest.mark.parametrize("fx", [0.0, -0.8, 0.8])
 @pytest.mark.parametrize("diffusion", ["antuono", "les"])
 def test_corrected_diffusion_vanishes_for_hydrostatic_density(diffusion, fx):
-    st, model, out = rates_at_rest(diffusion, fx)
-    # at rest the only density rate is the diffusion. The corrected flux cancels the linear part of
-    # rho exactly; what is left is the curvature of the exponential profile, rho0 (|f|/c0^2)^2,
-    # times the diffusivity (delta h c0 or nu_delta), walls included
+    """The corrected flux cancels the linear part of rho exactly; what is left is the curvature of the
+    exponential profile, rho0 kappa^2 with kappa = |f|/c0^2, times the diffusivity (delta h c0 or
+    nu_delta), walls included. The diffusion is the density rate less that of the same strained
+    lattice without diffusion (the divergence terms). Measured at N = 14: max |D| = 0.40 (fx = 0)
+    and 0.41 (fx = +-0.8) nu rho0 kappa^2 for both variants, nu the largest diffusivity; bound 0.6
+    (margin 1.5x). The uncorrected Laplacian (Molteni) at the same diffusivity gives 1100 (below)."""
+    st, model, out = rates_at_rest(diffusion, fx, strain=STRAIN)
+    _, _, plain = rates_at_rest("none", fx, strain=STRAIN)
+    diffusion_rate = out.drho - plain.drho
     kappa2 = (fx**2 + 9.81**2) / model.sound_speed**4
     nu = 0.1 * model.h * model.sound_speed if diffusion == "antuono" else out.nudmax.max()
-    assert np.abs(out.drho).max() < 2.0 * nu * RHO0 * kappa2 + 1e-9
+    if diffusion == "les":
+        assert out.nudmax.min() > 0.2 * nu  # the strain gives every particle a diffusivity
+    bound = 0.6 * nu * RHO0 * kappa2
+    assert np.abs(diffusion_rate).max() < bound
+    # failing on purpose: the Molteni-Colagrossi Laplacian of the same density, scaled to the same
+    # diffusivity, does not cancel the linear part at the surface and walls and breaks the bound
+    _, _, molteni = rates_at_rest("molteni", fx, strain=STRAIN)
+    uncorrected = (molteni.drho - plain.drho) * nu / (0.1 * model.h * model.sound_speed)
+    assert np.abs(uncorrected).max() > 100 * bound
 
 
 def test_molteni_diffusion_is_not_hydrostatic():
@@ -274,6 +301,7 @@ def test_mass_flux_is_the_quasi_lagrangian_density_flux_times_the_volume():
     assert np.abs(ql).max() > 0.0
     np.testing.assert_array_equal(on.drho, fixed.drho)
     np.testing.assert_allclose(on.dm, volume * ql, rtol=1e-9, atol=1e-9 * np.abs(volume * ql).max())
-    assert abs(on.dm.sum()) < 1e-3 * np.abs(on.dm).sum()  # 1.8e-5 here
+    # measured 1.8e-5 at N = 14 with this jitter (seed 5; seeds 6-8: 0.8e-5 ... 2.9e-5): bound 4e-5
+    assert abs(on.dm.sum()) < 4e-5 * np.abs(on.dm).sum()
     assert np.all(fixed.dm == 0.0)
     assert np.all(rates(mass_flux=True, shifting="none")[0].dm == 0.0)
