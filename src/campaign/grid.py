@@ -39,7 +39,6 @@ __all__ = [
     "numerics_digest",
     "expand_runs",
     "theory_amplitudes",
-    "results_folder",
     "check_window",
 ]
 
@@ -140,11 +139,6 @@ class RunSpec:
                 value = ",".join(format_value(x) for x in value)
             args += [option, format_value(value) if isinstance(value, float) else str(value)]
         return args
-
-
-def results_folder(config: Mapping[str, Any]) -> str:
-    """``results/<name>`` unless the config sets ``results`` explicitly."""
-    return str(config.get("results") or f"results/{config['name']}")
 
 
 def check_window(periods: float, transient: float, key: str) -> None:

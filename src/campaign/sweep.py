@@ -31,7 +31,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator, Sequence
 
+from campaign.config.campaign_file import check_campaign_config, load_campaign_file, load_schema, results_folder
 from campaign.errors import CampaignError, InputError
+from campaign.io.ownership import claim_results_folder
 
 __all__ = ["RERUN_TRIGGERS", "SweepBusy", "SweepOptions", "campaign_processes", "sweep_lock", "stale_snakemake_lock", "run_sweep"]
 
@@ -151,10 +153,11 @@ def _snakemake(options: SweepOptions, *args: str) -> list[str]:
 def _check(options: SweepOptions) -> None:
     if not options.snakefile.is_file():
         raise InputError("--snakefile", str(options.snakefile), "no such file (run from the repository root or name it)")
-    if not options.configfile.is_file():
-        raise InputError("--configfile", str(options.configfile), "no such file")
     if not (isinstance(options.cores, int) and options.cores >= 1):
         raise InputError("--cores", options.cores, "must be an integer >= 1")
+    config = load_campaign_file(options.configfile)
+    check_campaign_config(config, load_schema(options.snakefile.parent / "config" / "schema.yaml"))
+    claim_results_folder(options.directory / results_folder(config), [options.configfile], check_only=True)
 
 
 def run_sweep(options: SweepOptions) -> int:

@@ -27,8 +27,9 @@ def register(subparsers) -> None:
         help=COMMANDS["sweep"],
         description=__doc__.split("\n\n")[0],
     )
-    p.add_argument("--configfile", type=Path, default=Path("config/config.yaml"),
-                   help="campaign config (default config/config.yaml)")
+    p.add_argument("--configfile", type=Path, required=True, metavar="FILE.yaml",
+                   help="the campaign file (e.g. config/config.yaml, config/example.yaml): the whole campaign, "
+                        "nothing else is merged in; its results go to results/<name>/")
     p.add_argument("--snakefile", type=Path, default=Path("Snakefile"), help="workflow (default ./Snakefile)")
     p.add_argument("--directory", type=Path, default=Path("."),
                    help="working directory: results/ and .snakemake/ go there (default .)")

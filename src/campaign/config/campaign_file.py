@@ -19,13 +19,28 @@ import yaml
 
 from campaign.errors import InputError
 
-__all__ = ["load_schema", "check_campaign_config", "config_key"]
+__all__ = ["load_schema", "load_campaign_file", "check_campaign_config", "config_key", "results_folder"]
 
 
 def load_schema(path: str | Path) -> dict[str, Any]:
     """Read the YAML (or JSON) schema at ``path``."""
     with open(path, encoding="utf-8") as fh:
         return yaml.safe_load(fh)
+
+
+def load_campaign_file(path: str | Path) -> dict[str, Any]:
+    """Read a campaign file; InputError naming ``--configfile`` when it is missing or not a YAML mapping."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("--configfile", str(path), "no such file")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            config = yaml.safe_load(fh)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise InputError("--configfile", str(path), f"must be a YAML campaign file ({type(exc).__name__})") from None
+    if not isinstance(config, dict):
+        raise InputError("--configfile", str(path), "must hold a YAML mapping of campaign keys (name, regions, ...)")
+    return config
 
 
 def config_key(path) -> str:
@@ -112,3 +127,8 @@ def check_campaign_config(config: Mapping[str, Any], schema: Mapping[str, Any]) 
         first = _as_input_error(errors[0], schema)
         more = f" (and {len(errors) - 1} more problem(s) in the config)" if len(errors) > 1 else ""
         raise InputError(first.field, first.value, first.allowed + more)
+
+
+def results_folder(config: Mapping[str, Any]) -> str:
+    """``results/<name>`` unless the config sets ``results`` explicitly."""
+    return str(config.get("results") or f"results/{config['name']}")
