@@ -52,6 +52,12 @@ def test_wefd_command_errors_are_one_line(runs, tmp_path, capsys):
     assert main(["wefd", str(runs), "--out", str(tmp_path / "w.txt")]) == 2
     assert "--out" in capsys.readouterr().err
     assert not (tmp_path / "w.nc").exists()
+    text = tmp_path / "notes.nc"
+    text.write_text("not netCDF")
+    assert main(["wefd", str(text), "--out", str(tmp_path / "w.nc")]) == 2
+    assert capsys.readouterr().err.strip() == f"campaign wefd: error: {text} is not a netCDF run file (NetCDF: Unknown file format)"
+    assert main(["wefd", str(tmp_path / "missing.nc"), "--out", str(tmp_path / "w.nc")]) == 2
+    assert capsys.readouterr().err.strip().endswith("missing.nc': no such file or folder")
 
 
 def test_classify_command_text_and_json(runs, capsys):

@@ -132,3 +132,36 @@ def test_sph_points_carry_the_bounds_their_runs_broke(tmp_path, caplog):
     assert read_wefd(out)["bounds_broken"].values.tolist() == table["bounds_broken"].values.tolist()
     csv = out.with_suffix(".csv").read_text().splitlines()
     assert csv[0].endswith(",bounds_broken") and sum(line.endswith(",energy_budget_fraction") for line in csv) == 5
+
+
+def test_a_campaign_runs_folder_is_searched_by_model(campaign, tmp_path):
+    """results/<name>/runs/<model>/*.nc: the folder works at any depth; --model picks one model where
+    two models hold the same point; snapshots are skipped."""
+    runs = tmp_path / "runs"
+    for model in ("modal", "sph"):
+        (runs / model).mkdir(parents=True)
+    for j, r in enumerate(RATIOS[:3]):
+        for model in ("modal", "sph"):
+            ds = build_run_dataset(Scene.from_ratios(0.01, r), model, *_series(1, j, Scene.from_ratios(0.01, r)))
+            write_netcdf(ds, runs / model / f"A0.01-T{r}.nc")
+    (runs / "sph" / "A0.01-T0.6.snap.nc").write_bytes(b"a particle snapshot, not a run file")
+    with pytest.raises(RunFileError, match=r"runs of modal and sph: reduce one model at a time \(--model modal\)"):
+        reduce_campaign([runs], transient_periods=TRANSIENT)
+    for model in ("modal", "sph"):
+        table = reduce_campaign([runs], transient_periods=TRANSIENT, model=model)
+        assert table.sizes["period_ratio"] == 3 and set(table["model"].values.ravel()) == {model}
+    with pytest.raises(InputError, match=r"--model = 'linear': no run file of this model among 6 \(they hold: modal, sph\)"):
+        reduce_campaign([runs], transient_periods=TRANSIENT, model="linear")
+
+
+def test_a_file_that_is_not_a_run_file_is_named_in_one_line(tmp_path):
+    text = tmp_path / "notes.nc"
+    text.write_text("not netCDF")
+    with pytest.raises(RunFileError, match=r"notes.nc is not a netCDF run file"):
+        reduce_campaign([text])
+    other = tmp_path / "other.nc"
+    xr.Dataset({"x": ("t", np.arange(3.0))}).to_netcdf(other)
+    with pytest.raises(RunFileError, match=r"other.nc is netCDF but not a run file"):
+        reduce_campaign([other])
+    with pytest.raises(InputError, match=r"RUN = '.*missing.nc': no such file or folder"):
+        reduce_campaign([tmp_path / "missing.nc"])

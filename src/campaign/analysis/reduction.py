@@ -52,7 +52,7 @@ from campaign.analysis.wefd import (
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
 from campaign.errors import CampaignError, InputError, RunFileError, WindowError
 from campaign.io import build_wefd_dataset, read_run, write_wefd
-from campaign.io.runfile import REQUIRED_RUN_ATTRS
+from campaign.io.runfile import REQUIRED_RUN_ATTRS, run_file_model
 
 __all__ = ["BATCH_FILES", "SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
 
@@ -75,18 +75,31 @@ _OPEN_FILES = 16
 _CODES = {label: i for i, label in enumerate(REGIMES)}
 
 
-def collect_run_files(paths: Iterable[str | Path]) -> list[Path]:
-    """Run files named by ``paths``: files as given, folders as their ``*.nc`` files (sorted)."""
-    files: list[Path] = []
+def collect_run_files(paths: Iterable[str | Path], model: str | None = None) -> list[Path]:
+    """Run files named by ``paths``, of ``model`` only when it is given.
+
+    A file counts as given; a folder stands for every run file below it, at any depth (a
+    campaign's ``runs/`` holds ``runs/<model>/*.nc``), particle snapshots (``*.snap.nc``) left out.
+    Each file's header is read here, so a missing file, a file that is not netCDF or a netCDF file
+    that is not a run file stops with one line naming it before any reduction starts.
+    """
+    candidates: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():
-            files.extend(sorted(p.glob("*.nc")))
+            candidates.extend(f for f in sorted(p.rglob("*.nc")) if not f.name.endswith(".snap.nc"))
         elif p.is_file():
-            files.append(p)
+            candidates.append(p)
         else:
-            raise InputError("RUN", str(p), "must be a run file or a folder of run files")
-    if not files:
+            raise InputError("RUN", str(p), "no such file or folder")
+    if not candidates:
         raise InputError("RUN", [str(p) for p in paths], "no run files (*.nc) found")
+    models = {f: run_file_model(f) for f in candidates}
+    if model is None:
+        return candidates
+    files = [f for f in candidates if models[f] == model]
+    if not files:
+        found = ", ".join(sorted(set(models.values())))
+        raise InputError("--model", model, f"no run file of this model among {len(candidates)} (they hold: {found})")
     return files
 
 
@@ -172,10 +185,11 @@ def _diagnose(seen: list[tuple[str, float, float, tuple]]) -> None:
     for source, amplitude, ratio, _ in seen:
         other = points.setdefault((amplitude, ratio), source)
         if other != source:
-            raise RunFileError(
-                f"run files {other} and {source} both hold A/L = {amplitude:g}, T/T1 = {ratio:g}: "
-                "one file per grid point (reduce each model's runs separately)"
-            )
+            models = sorted({run_file_model(other), run_file_model(source)})
+            advice = (f"they are runs of {' and '.join(models)}: reduce one model at a time (--model {models[0]})"
+                      if len(models) > 1 else "one file per grid point")
+            raise RunFileError(f"run files {other} and {source} both hold A/L = {amplitude:g}, "
+                               f"T/T1 = {ratio:g}: {advice}")
     tanks = {tank: source for source, _, _, tank in seen}
     if len(tanks) > 1:
         (t1, s1), (t2, s2) = list(tanks.items())[:2]
@@ -355,8 +369,11 @@ def reduce_campaign(
     scheduler: str = "threads",
     csv: bool = True,
     batch_files: int = BATCH_FILES,
+    model: str | None = None,
 ) -> xr.Dataset:
     """WEFD table of the run files (or folders of them) in ``paths``, written to ``out`` if given.
+
+    ``model`` keeps the runs of that model only (``collect_run_files``).
 
     ``probe`` labels each point's regime; dask runs with ``workers`` threads of ``scheduler``,
     ``batch_files`` files at a time (peak memory bounded by one batch). Writes netCDF (and CSV
@@ -365,7 +382,7 @@ def reduce_campaign(
     _check_options(transient_periods, method, scheduler, workers)
     if not (isinstance(batch_files, int) and batch_files >= 1):
         raise InputError("batch_files", batch_files, "must be an integer >= 1")
-    files = collect_run_files(paths)
+    files = collect_run_files(paths, model)
     prep = _Preprocess(transient_periods, method, probe, thresholds)
     with xr.set_options(file_cache_maxsize=_OPEN_FILES):
         batches = [_reduce_batch(files[start:start + batch_files], prep, scheduler, workers, len(files))
@@ -386,10 +403,11 @@ def reduce_campaign_loop(
     probe: str = DEFAULT_PROBE,
     thresholds: RegimeThresholds = DEFAULT_THRESHOLDS,
     csv: bool = True,
+    model: str | None = None,
 ) -> xr.Dataset:
     """``reduce_campaign`` one file after the other with ``read_run`` + ``reduce_run``, no dask."""
     _check_options(transient_periods, method, "synchronous", 1)
-    files = collect_run_files(paths)
+    files = collect_run_files(paths, model)
     reduced, seen = [], []
     for f in files:
         ds = read_run(f)

@@ -1,6 +1,6 @@
 """Run file: one scene, one model, probe series as a CF-1.11 ``timeSeries`` netCDF.
 
-Schema (../shared/design.md, "Run file"): dims ``probe`` and ``time``; coords ``time`` (s from the
+Schema (docs/data.md 1, "Run file"): dims ``probe`` and ``time``; coords ``time`` (s from the
 start of motion), ``probe`` (names, ``cf_role = timeseries_id``), ``probe_x(probe)`` (m from the
 left wall) and the scalar coords ``amplitude`` (A/L) and ``period_ratio`` (T/T1), so that runs
 combine by coordinates; ``eta(probe, time)`` = (h_probe - h)/L and ``tank_x(time)`` (m). Global
@@ -39,6 +39,7 @@ __all__ = [
     "write_netcdf",
     "load_netcdf",
     "read_run",
+    "run_file_model",
 ]
 
 MODELS = ("linear", "modal", "sph")
@@ -257,6 +258,27 @@ def load_netcdf(path: Path, kind: str) -> xr.Dataset:
             return ds.load()
     except (OSError, ValueError) as exc:
         raise RunFileError(f"{kind} {path} cannot be read as netCDF: {exc}") from exc
+
+
+def run_file_model(path: str | Path) -> str:
+    """The ``model`` attribute of the run file at ``path``, reading its header only.
+
+    Raises RunFileError naming the file when it does not exist, is not netCDF (a text file, a
+    truncated download) or is a netCDF file without a ``model`` attribute (not a run file).
+    """
+    import netCDF4
+
+    path = Path(path)
+    if not path.is_file():
+        raise RunFileError(f"run file {path} does not exist")
+    try:
+        with netCDF4.Dataset(path, "r") as nc:
+            model = nc.getncattr("model") if "model" in nc.ncattrs() else None
+    except OSError as exc:
+        raise RunFileError(f"{path} is not a netCDF run file ({exc.strerror or exc})") from None
+    if model is None:
+        raise RunFileError(f"{path} is netCDF but not a run file: it has no 'model' attribute")
+    return str(model)
 
 
 def read_run(path: str | Path) -> xr.Dataset:
