@@ -1,4 +1,4 @@
-# The reference study (Bardazzi et al., SPHERIC 2023; ../shared/reference-paper-method.txt):
+# The reference study (Bardazzi et al., SPHERIC 2023; docs/solver.md):
 # A/L = 0.01 and 0.03, T/T1 from 0.5 to 1.6 in steps of 0.01, SPH at N = h/dr = 100, 200 forcing
 # periods with the WEFD window after 80 (the experiments recorded 300 s, i.e. about 240 periods
 # at T1). 222 SPH runs of hours each: meant for a cluster,

@@ -22,7 +22,7 @@ GOLDEN = np.sqrt(2.0) - 1.0  # incommensurate with 1: f* = 0.414 and its combina
 SIGNALS = {
     "periodic-monochromatic": np.sin(W * TIME) + 0.03 * np.sin(2 * W * TIME),
     "periodic-non-monochromatic": np.sin(W * TIME) + 0.25 * np.sin(2 * W * TIME + 0.3) + 0.15 * np.sin(3 * W * TIME),
-    # theory.md's modal example: amplitudes 0.048, 0.072, 0.012 at f* = 1, 2, 3
+    # docs/theory.md's modal example: amplitudes 0.048, 0.072, 0.012 at f* = 1, 2, 3
     "doubling-frequency": 0.048 * np.sin(W * TIME) + 0.072 * np.sin(2 * W * TIME + 0.5) + 0.012 * np.sin(3 * W * TIME),
     "doubling-period": np.sin(W * TIME) + 0.4 * np.sin(W * TIME / 2 + 0.2),
     "tripling-period": np.sin(W * TIME) + 0.4 * np.sin(W * TIME / 3 + 0.2) + 0.3 * np.sin(2 * W * TIME / 3),

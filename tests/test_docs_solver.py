@@ -22,7 +22,6 @@ from campaign.theory.modal import ModalSettings
 from campaign.theory.validity import ValidityLimits
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = ROOT / "docs"
 
 
 def _sections(path: Path) -> list[tuple[str, list[str]]]:
@@ -95,9 +94,9 @@ def _same(documented, actual) -> bool:
 
 
 SETTINGS_TABLES = [
-    (SPHSettings, DOCS / "solver.md", "`campaign.sph.settings.SPHSettings`"),
-    (LinearSettings, DOCS / "theory.md", "`campaign.config.numerics.LinearSettings`"),
-    (ModalSettings, DOCS / "theory.md", "`campaign.theory.modal.ModalSettings`"),
+    (SPHSettings, ROOT / "docs/solver.md", "`campaign.sph.settings.SPHSettings`"),
+    (LinearSettings, ROOT / "docs/theory.md", "`campaign.config.numerics.LinearSettings`"),
+    (ModalSettings, ROOT / "docs/theory.md", "`campaign.theory.modal.ModalSettings`"),
 ]
 
 
@@ -119,27 +118,27 @@ def test_every_setting_is_documented_with_its_default(cls, page, heading):
 
 
 def test_every_preset_is_documented_with_its_values():
-    rows = _rows(DOCS / "solver.md", "Presets")
+    rows = _rows(ROOT / "docs/solver.md", "Presets")
     changed = sorted({key for values in PRESETS.values() for key in values})
     assert changed, "the presets change nothing?"
     for key in changed:
-        assert key in rows, f"solver.md presets table lacks the row {key!r}"
+        assert key in rows, f"docs/solver.md presets table lacks the row {key!r}"
         for name in PRESETS:
-            assert name in rows[key], f"solver.md presets table lacks the column {name!r}"
+            assert name in rows[key], f"docs/solver.md presets table lacks the column {name!r}"
             expected = getattr(SPHSettings.preset(name), key)
             assert _same(_value(rows[key][name]), expected), \
-                f"solver.md presets table: {name}.{key} is {rows[key][name]!r}, code {expected!r}"
+                f"docs/solver.md presets table: {name}.{key} is {rows[key][name]!r}, code {expected!r}"
 
 
 def test_validity_thresholds_are_listed():
-    rows = _rows(DOCS / "theory.md", "`campaign.theory.validity.ValidityLimits`")
+    rows = _rows(ROOT / "docs/theory.md", "`campaign.theory.validity.ValidityLimits`")
     missing = [f.name for f in dataclasses.fields(ValidityLimits) if f.name not in rows]
-    assert not missing, f"theory.md 10.3 lacks {', '.join(missing)}"
+    assert not missing, f"docs/theory.md 10.3 lacks {', '.join(missing)}"
 
 
-@pytest.mark.parametrize("page", ["solver.md", "theory.md"])
+@pytest.mark.parametrize("page", ["docs/solver.md", "docs/theory.md"])
 def test_cited_tests_exist(page):
-    text = (DOCS / page).read_text()
+    text = (ROOT / page).read_text()
     cited = set(re.findall(r"(tests/[\w/]+\.py)::(\w+)", text))
     assert cited, f"{page} cites no tests"
     absent = []

@@ -185,7 +185,7 @@ def test_depth_enters_the_measures():
     deep = scene_measures(Scene.from_ratios(0.01, 0.9, tank=Tank(fill_depth=0.5)))
     seed = scene_measures(Scene.from_ratios(0.01, 0.9))
     assert deep.critical_distance == pytest.approx(seed.critical_distance + 0.15, abs=1e-12)
-    assert deep.m_natural < seed.m_natural < 0  # softer spring deeper (theory.md 4.3)
+    assert deep.m_natural < seed.m_natural < 0  # softer spring deeper (docs/theory.md 4.3)
 
 
 def test_thresholds_are_validated_and_recorded():

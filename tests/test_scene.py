@@ -14,7 +14,7 @@ def test_defaults_are_the_reference_case():
     assert (scene.tank.length, scene.tank.height, scene.tank.fill_depth) == (1.0, 1.0, 0.35)
     assert scene.probe_names == ["eta1", "eta5", "eta50", "eta95", "eta99"]
     np.testing.assert_allclose(scene.probe_positions, [0.01, 0.05, 0.50, 0.95, 0.99])
-    # T1 of the reference study (theory.md section 1)
+    # T1 of the reference study (docs/theory.md section 1)
     assert scene.natural_period(1) == pytest.approx(1.26512, abs=5e-6)
     assert scene.period_ratio == pytest.approx(1.0)
 

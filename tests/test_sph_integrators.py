@@ -64,7 +64,7 @@ def test_density_follows_the_rates(name):
 
 
 def test_verlet_is_stable_below_omega_dt_2_and_rk4_below_2p8():
-    """Acoustic stability limits on the imaginary axis (sph-method.md 8.1): omega dt < 2 for the
+    """Acoustic stability limits on the imaginary axis (docs/solver.md 8.1): omega dt < 2 for the
     symplectic Verlet, 2 sqrt 2 for RK4; just above them the solution grows."""
     def amplitude(name, z):
         integ = INTEGRATORS[name]()

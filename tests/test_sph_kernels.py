@@ -1,6 +1,6 @@
 """Wendland C2 kernel: normalisation, derivative, lattice moments, and the viscous operator that pins K.
 
-Reference lattice values are the independent numpy numbers of sph-method.md 2 and 12.1.
+Reference lattice values are the independent numpy numbers of docs/solver.md 2 and 12.1.
 """
 
 import math

@@ -100,7 +100,7 @@ def test_wall_crossings_are_mirrored_back_and_deep_ones_left_for_the_failure_sca
 @pytest.mark.parametrize("fx", [0.0, 0.7, -1.3])
 def test_mirror_ghost_pressure_under_lateral_force(fx):
     """Ghost density rho_f exp(f.(r_g - r_f)/c0^2): the exact hydrostatic integral of the linear EOS,
-    so p_g - p_f = rho_f f.(r_g - r_f) to first order (sph-method.md 12.1), f_x included."""
+    so p_g - p_f = rho_f f.(r_g - r_f) to first order (docs/solver.md 12.1), f_x included."""
     rng = np.random.default_rng(4)
     n = 300
     x, y = rng.uniform(0, L, n), rng.uniform(0, 0.35, n)

@@ -1,4 +1,4 @@
-"""Long physics checks of the SPH solver (sph-method.md 12.2-12.5 and issue 3), marked slow.
+"""Long physics checks of the SPH solver (docs/solver.md 12.2-12.5 and issue 3), marked slow.
 
 Each prints its measured figures (run with -s to see them).
 """
@@ -14,7 +14,7 @@ from campaign.theory.linear import linear_eta_max
 
 pytestmark = pytest.mark.slow
 
-T1 = 1.2651  # s, linear first natural period of the seed tank (sph-method.md 1)
+T1 = 1.2651  # s, linear first natural period of the seed tank (docs/solver.md 1)
 G = 9.81
 
 
@@ -24,7 +24,7 @@ def smoothstep(s):
 
 
 def test_hydrostatic_pressure_at_n40():
-    """sph-method.md 12.2 at N = 40: pressure error below the top 3 rows < 1 %, averaged over
+    """docs/solver.md 12.2 at N = 40: pressure error below the top 3 rows < 1 %, averaged over
     0.5 ... 1 s (the undamped acoustic ripple of delta-LES at rest, see test_sph_solver)."""
     scene = Scene(tank=Tank(), sway=Sway(amplitude_ratio=0.0, period=1.0))
     sim = Simulation(scene, SPHSettings.preset("reference", resolution=40), 0.005)

@@ -46,7 +46,7 @@ def hydrostatic():
 
 
 def test_hydrostatic_pressure_level_and_drift(hydrostatic):
-    """sph-method.md 12.2 targets at coarse N. delta-LES has no diffusion at rest, so the acoustic
+    """docs/solver.md 12.2 targets at coarse N. delta-LES has no diffusion at rest, so the acoustic
     ripple the free-surface rows launch (vertical quarter-wave, 4 h/c0 = 0.07 s) is not damped:
     the pressure error is averaged over 0.5 ... 1 s (seven acoustic periods)."""
     sim, start, errors = hydrostatic

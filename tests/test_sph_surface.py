@@ -1,4 +1,4 @@
-"""Free-surface detection and wave probes on a flat lattice at rest (sph-method.md 6, 9, 12.1).
+"""Free-surface detection and wave probes on a flat lattice at rest (docs/solver.md 6, 9, 12.1).
 
 N = 14 gives dr = 0.025 m and exactly 40 columns in the 1 m tank: a square lattice.
 """

@@ -1,4 +1,4 @@
-"""Time-step bounds (sph-method.md 8.2) and the stability limit of the density-diffusion bound."""
+"""Time-step bounds (docs/solver.md 8.2) and the stability limit of the density-diffusion bound."""
 
 import math
 

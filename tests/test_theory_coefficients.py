@@ -1,4 +1,4 @@
-"""Modal coefficients against theory.md's seed values and Tadjbakhsh-Keller closed forms."""
+"""Modal coefficients against docs/theory.md's seed values and Tadjbakhsh-Keller closed forms."""
 
 import math
 
@@ -18,7 +18,7 @@ from campaign.theory.coefficients import (
 
 
 def test_seed_coefficients_match_theory_note():
-    """theory.md 3.2: d1..d10 and P1, P3, P5 of the seed tank (L = 1 m, h/L = 0.35)."""
+    """docs/theory.md 3.2: d1..d10 and P1, P3, P5 of the seed tank (L = 1 m, h/L = 0.35)."""
     c = modal_coefficients(1.0, 0.35, 9.81, n_modes=5)
     expected = [3.2198, 3.8520, -0.3527, -0.8601, -4.7854, -1.1884, 1.4218, 17.2432, -0.1302, -12.0364]
     np.testing.assert_allclose(c.d, expected, atol=5e-5)
@@ -27,7 +27,7 @@ def test_seed_coefficients_match_theory_note():
 
 
 def test_forcing_coefficients_rebuild_the_tilted_plane():
-    """A constant x'' = a tilts the surface to -(a/g)(s - L/2): sum_n P_n a f_n(s) / sigma_n^2 (theory.md 2.1)."""
+    """A constant x'' = a tilts the surface to -(a/g)(s - L/2): sum_n P_n a f_n(s) / sigma_n^2 (docs/theory.md 2.1)."""
     length, depth, g, a = 1.3, 0.4, 9.81, 0.7
     c = modal_coefficients(length, depth, g, n_modes=4001)
     s = np.linspace(0.1, 1.2, 12)
@@ -37,7 +37,7 @@ def test_forcing_coefficients_rebuild_the_tilted_plane():
 
 @pytest.mark.parametrize("ratio", [0.2, 0.3, 0.35, 0.5, 1.0])
 def test_frequency_correction_equals_tadjbakhsh_keller(ratio):
-    """m(sigma1) a^2 / (2 sigma1^2) = (k a)^2 (9 t^-4 - 12 t^-2 - 3 - 2 t^2) / 64 (theory.md 5)."""
+    """m(sigma1) a^2 / (2 sigma1^2) = (k a)^2 (9 t^-4 - 12 t^-2 - 3 - 2 t^2) / 64 (docs/theory.md 5)."""
     c = modal_coefficients(1.0, ratio, 9.81)
     s1 = c.sigma[0]
     k = math.pi
@@ -58,7 +58,7 @@ def test_second_order_terms_equal_tadjbakhsh_keller(ratio):
 
 
 def test_critical_depth_matches_closed_form_and_sign_change():
-    """Root of m(sigma1): TK's 9 - 12 t^2 - 3 t^4 - 2 t^6 = 0 gives h/L = 0.33680 (theory.md 4.3)."""
+    """Root of m(sigma1): TK's 9 - 12 t^2 - 3 t^4 - 2 t^6 = 0 gives h/L = 0.33680 (docs/theory.md 4.3)."""
     t2 = brentq(lambda x: 9 - 12 * x - 3 * x**2 - 2 * x**3, 0.1, 0.9, xtol=1e-15)
     closed = math.atanh(math.sqrt(t2)) / math.pi
     assert closed == pytest.approx(0.33680, abs=5e-6)
@@ -71,7 +71,7 @@ def test_critical_depth_matches_closed_form_and_sign_change():
 
 
 def test_cubic_coefficient_seed_values_and_frequency_sensitivity():
-    """theory.md 4.3: m(sigma1)/sigma1^2 = -0.333 (0.35), +1.356 (0.30), -1.178 (0.40); the zero of
+    """docs/theory.md 4.3: m(sigma1)/sigma1^2 = -0.333 (0.35), +1.356 (0.30), -1.178 (0.40); the zero of
     m(sigma) moves to 0.352 at sigma/sigma1 = 0.98 and 0.344 at 0.99."""
     for ratio, value in ((0.35, -0.333), (0.30, 1.356), (0.40, -1.178)):
         c = modal_coefficients(1.0, ratio, 9.81)
@@ -97,7 +97,7 @@ def test_third_order_harmonics_equal_tadjbakhsh_keller(ratio):
     """Free standing wave beta1 = a sin(theta), theta = sigma1 t: harmonic balance of the beta3 equation
     (d6..d10) gives (k^2 a^3 / 2)(b13 sin theta + b33 sin 3theta) cos 3kx and that of beta1's third
     harmonic (d1..d3) (k^2 a^3 / 2) b31 sin 3theta cos kx, with TK's b13, b33, b31 (t = tanh kh;
-    theory.md 5, in the form of erdc/air-water-vv wavesloshing.py)."""
+    docs/theory.md 5, in the form of erdc/air-water-vv wavesloshing.py)."""
     c = modal_coefficients(1.0, ratio, 9.81)
     d = c.d
     s1, s3 = c.sigma[0], c.sigma[2]

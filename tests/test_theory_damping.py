@@ -1,4 +1,4 @@
-"""Damping estimates against theory.md 2.4: laminar boundary layers and bulk viscous dissipation."""
+"""Damping estimates against docs/theory.md 2.4: laminar boundary layers and bulk viscous dissipation."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Secular (Duffing-like) steady branches: spring type, folds, stability, labels (theory.md 4)."""
+"""Secular (Duffing-like) steady branches: spring type, folds, stability, labels (docs/theory.md 4)."""
 
 import numpy as np
 import pytest
@@ -27,7 +27,7 @@ def test_soft_spring_at_035_hard_at_030(m_at, damping):
 
 
 def test_small_forcing_gives_the_linear_first_mode():
-    """A -> 0: the smallest root is a = P1 sigma^2 A / (sigma^2 - sigma1^2) (theory.md 4.1); the two
+    """A -> 0: the smallest root is a = P1 sigma^2 A / (sigma^2 - sigma1^2) (docs/theory.md 4.1); the two
     others of the undamped cubic sit on the backbone (free oscillation, a^2 = (sigma^2 - sigma1^2)/m).
     With damping only the linear root -Q / (c + i delta) remains."""
     c = modal_coefficients(n_modes=3)

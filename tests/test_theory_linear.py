@@ -1,4 +1,4 @@
-"""Linear theory: natural periods, steady and transient forced response, damping (theory.md 1-2)."""
+"""Linear theory: natural periods, steady and transient forced response, damping (docs/theory.md 1-2)."""
 
 import math
 
@@ -22,7 +22,7 @@ PROBES = (0.01, 0.05, 0.5, 0.95, 0.99)
 
 
 def test_periods_against_closed_form_and_table():
-    """T_n = 2 pi / sqrt(g k_n tanh(k_n h)), and theory.md's table for the seed tank."""
+    """T_n = 2 pi / sqrt(g k_n tanh(k_n h)), and docs/theory.md's table for the seed tank."""
     for length, depth, g in ((1.0, 0.35, 9.81), (2.5, 0.4, 9.80665)):
         for n in range(1, 8):
             k = n * math.pi / length
@@ -33,7 +33,7 @@ def test_periods_against_closed_form_and_table():
 
 
 def test_steady_example_of_theory_note():
-    """theory.md 2.2: A/L = 0.01, T/T1 = 0.9, xi = 0, 51 modes: 0.05004, 0.05071, 0, 0.05071, 0.05004;
+    """docs/theory.md 2.2: A/L = 0.01, T/T1 = 0.9, xi = 0, 51 modes: 0.05004, 0.05071, 0, 0.05071, 0.05004;
     the converged series (5001 modes) differs from 51 modes by less than 1e-3 relative."""
     t1 = natural_period(1)
     e51 = linear_eta_max(1.0, 0.35, 9.81, 0.01, [0.9 * t1], PROBES, 0.0, n_modes=51)[0]
@@ -58,7 +58,7 @@ def test_response_is_antisymmetric_about_the_centre(start, ramp):
 
 def test_from_rest_matches_direct_integration():
     """Closed-form steady + free modes equals a tight numerical solution of the modal ODEs,
-    undamped and damped, with and without a ramp (theory.md 2.3, 5)."""
+    undamped and damped, with and without a ramp (docs/theory.md 2.3, 5)."""
     for ratio, xi, ramp in ((0.8, 0.0, 0.0), (1.45, 0.02, 0.0), (0.8, 0.02, 3.0)):
         scene = Scene.from_ratios(0.01, ratio, ramp_periods=ramp)
         n = 9

@@ -33,7 +33,7 @@ def test_sampling_is_checked():
 @pytest.mark.parametrize("form", ["implicit", "explicit"])
 def test_tiny_amplitude_reproduces_linear_theory(form):
     """A/L = 1e-7: the ODE (RK4, from rest, damped, ramped) equals the closed-form linear
-    solution to 1e-5 relative; the deviation is the nonlinearity, which scales with A (theory.md 5)."""
+    solution to 1e-5 relative; the deviation is the nonlinearity, which scales with A (docs/theory.md 5)."""
     scene = Scene.from_ratios(1e-7, 0.8, ramp_periods=2.0)
     result = integrate(scene, ModalSettings(damping=0.02, form=form, n_modes=15), 20)
     assert result.status == "ok"
@@ -68,7 +68,7 @@ def test_small_amplitude_within_two_percent_of_linear_at_eta5():
 
 def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
     """A/L = 0.001, T/T1 = 0.9, 0.97, 1.03, 1.1, xi = 0.01: the ODE's steady beta1 fundamental matches
-    the damped secular cubic to 5e-4 (theory.md 5 quotes 0.05%), its wall eta_max the branch rebuild."""
+    the damped secular cubic to 5e-4 (docs/theory.md 5 quotes 0.05%), its wall eta_max the branch rebuild."""
     coeffs = modal_coefficients(n_modes=15)
     ratios = (0.9, 0.97, 1.03, 1.1)
     scenes = [Scene.from_ratios(0.001, r) for r in ratios]
@@ -100,7 +100,7 @@ def test_at_exact_resonance_the_ode_departs_from_the_secular_amplitude_by_order_
 
 
 def test_forms_agree_off_resonance_and_second_mode_sets_up():
-    """A/L = 0.01, T/T1 = 0.7: implicit and explicit forms within 1.2% (theory.md 6); crests at the
+    """A/L = 0.01, T/T1 = 0.7: implicit and explicit forms within 1.2% (docs/theory.md 6); crests at the
     wall exceed troughs (the beta2 set-up), which linear theory cannot give."""
     scene = Scene.from_ratios(0.01, 0.7)
     a, b = (integrate(scene, ModalSettings(damping=0.02, form=f), 150) for f in ("implicit", "explicit"))
@@ -139,7 +139,7 @@ def _wefd(result, period_samples=100, transient=80):
 
 
 def test_form_spread_reproduces_the_theory_note():
-    """theory.md 6, h/L = 0.35, A/L = 0.01 (xi = 0.01, 100 periods, 80 transient): the two forms agree
+    """docs/theory.md 6, h/L = 0.35, A/L = 0.01 (xi = 0.01, 100 periods, 80 transient): the two forms agree
     within 1.2% at the wall probes for |T/T1 - 1| >= 0.06, and their eta5 WEFD peaks sit on opposite
     sides of T1 (the implicit one at 0.98). 15 modes, as in the note."""
     off = (0.7, 0.8, 0.9, 0.94, 1.06, 1.1, 1.2)
@@ -156,7 +156,7 @@ def test_form_spread_reproduces_the_theory_note():
 
 
 def test_doubling_frequency_example_of_the_theory_note():
-    """theory.md 8: xi = 0.01, A/L = 0.03, T/T1 = 1.28 (near 2 T2), eta5: Hann amplitude spectrum
+    """docs/theory.md 8: xi = 0.01, A/L = 0.03, T/T1 = 1.28 (near 2 T2), eta5: Hann amplitude spectrum
     peaks at f* = 1, 2, 3 of 0.048, 0.072, 0.012 (quoted to 3 decimals; 15 modes as in the note)."""
     run = integrate(Scene.from_ratios(0.03, 1.28), ModalSettings(damping=0.01, n_modes=15), 200)
     e = run.eta[1, 100 * 100:200 * 100]

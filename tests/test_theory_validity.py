@@ -1,4 +1,4 @@
-"""Validity flags of theory results (theory.md section 6)."""
+"""Validity flags of theory results (docs/theory.md section 6)."""
 
 import numpy as np
 import pytest

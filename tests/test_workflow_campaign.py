@@ -72,7 +72,7 @@ def test_wefd_table_of_the_test_campaign(finished):
             assert float(point["eta_max_mean"].sel(probe="eta95")) == pytest.approx(eta5, rel=0.01)  # wall symmetry
             linear = linear_eta_max(1.0, 0.35, 9.81, a, [r * _t1()], [0.05], damping=xi)[0, 0]
             excess[a, r] = eta5 / linear - 1.0
-    # weakly nonlinear at A/L = 0.01 (theory.md 6: crests up to ~6 % above linear off resonance);
+    # weakly nonlinear at A/L = 0.01 (docs/theory.md 6: crests up to ~6 % above linear off resonance);
     # the nonlinear excess (mode-2 set-up, relative size ~ A) grows clearly at A/L = 0.03
     assert all(abs(excess[0.01, r]) < 0.08 for r in (0.8, 1.3))
     assert all(excess[0.03, r] > excess[0.01, r] + 0.03 for r in (0.8, 1.3))

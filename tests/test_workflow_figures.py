@@ -10,7 +10,7 @@ from campaign.io import build_wefd_dataset
 
 def test_resonance_lines_match_the_natural_periods_of_the_seed_tank():
     lines = resonance_lines(0.35, 1.0)
-    # theory.md section 1: T2/T1 = 0.64042, T3/T1 = 0.51721
+    # docs/theory.md section 1: T2/T1 = 0.64042, T3/T1 = 0.51721
     assert lines["T1"] == 1.0
     assert lines["T3"] == pytest.approx(0.51721, abs=1e-5)
     assert lines["2 T3"] == pytest.approx(2 * 0.51721, abs=2e-5)

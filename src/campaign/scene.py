@@ -1,7 +1,7 @@
 """The physical problem: a 2D rectangular tank swaying horizontally, and the wave probes in it.
 
 Pure physics in SI units: no numerics, no files, no imports from the rest of the package.
-Conventions (../shared/theory.md section 0): ``s`` is the distance from the left wall (m), the
+Conventions (docs/theory.md section 0): ``s`` is the distance from the left wall (m), the
 still water level is z = 0, the tank displacement is x(t) = r(t) A sin(2 pi t / T) (m, positive
 to the right) where r(t) is a start-up ramp that goes smoothly from 0 to 1 over ``ramp_periods``
 forcing periods, and a probe at ``s`` reads eta = (h_probe - h) / L (dimensionless).
@@ -38,7 +38,7 @@ DEFAULT_PROBE_POSITIONS = (0.01, 0.05, 0.50, 0.95, 0.99)
 def natural_angular_frequency(mode: int, length: float, depth: float, gravity: float) -> float:
     """Linear natural angular frequency sigma_n (rad/s) of sloshing mode ``mode`` >= 1.
 
-    sigma_n^2 = g k_n tanh(k_n h) with k_n = n pi / L (theory.md section 1).
+    sigma_n^2 = g k_n tanh(k_n h) with k_n = n pi / L (docs/theory.md section 1).
     """
     if mode < 1:
         raise SceneError("mode", mode, "must be an integer >= 1")

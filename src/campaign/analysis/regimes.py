@@ -1,4 +1,4 @@
-"""Regime label of a probe series from its spectrum and stroboscopic section (theory.md section 8).
+"""Regime label of a probe series from its spectrum and stroboscopic section (docs/theory.md section 8).
 
 Every threshold lives in ``RegimeThresholds`` (frozen; ``DEFAULT_THRESHOLDS``), recorded with each
 label. Energies are sums of the squared Hann amplitude spectrum (``campaign.analysis.spectra``)
@@ -85,9 +85,10 @@ class RegimeThresholds:
     chaotic_background: float = 0.10
     """Share of the energy in the continuous background above which a signal is chaotic.
 
-    theory.md proposes ~0.2; a strongly forced chaotic response keeps most of its energy in the
-    forced lines (Ueda's attractor x'' + 0.05 x' + x^3 = 7.5 cos t measures 0.20-0.27 over 60-120
-    periods), while quasi-periodic and periodic signals with 2% noise stay below 0.002.
+    docs/theory.md 8 notes the original proposal of ~0.2; a strongly forced chaotic response keeps
+    most of its energy in the forced lines (Ueda's attractor x'' + 0.05 x' + x^3 = 7.5 cos t
+    measures 0.20-0.27 over 60-120 periods), while quasi-periodic and periodic signals with 2%
+    noise stay below 0.002.
     """
     free_mode_ratio: float = FREE_MODE_LIMIT
     """A(f1*)/A(1) from which the free mode counts as not decayed (transient)."""

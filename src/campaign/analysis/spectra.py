@@ -1,4 +1,4 @@
-"""Spectra, phase maps and stroboscopic sections of a probe series (theory.md section 8).
+"""Spectra, phase maps and stroboscopic sections of a probe series (docs/theory.md section 8).
 
 Frequencies are dimensionless, f* = f T (f* = 1 is the forcing). The spectrum is taken over the
 last ``6 * floor(n / 6)`` whole forcing periods of the window (n whole periods after the

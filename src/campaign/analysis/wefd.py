@@ -1,6 +1,6 @@
 """WEFD reduction of one run: mean and standard deviation of the maxima of eta in the window.
 
-theory.md section 7. The window (``campaign.analysis.window``) starts ``transient_periods``
+docs/theory.md section 7. The window (``campaign.analysis.window``) starts ``transient_periods``
 forcing periods after the start of motion and holds whole periods up to the end of the series.
 Maxima follow ``campaign.analysis.maxima`` (spike rule, "per_period" by default, or "local"); the
 standard deviation is the population one (ddof = 0), so a period-T steady state gives exactly 0.

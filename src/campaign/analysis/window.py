@@ -1,6 +1,6 @@
 """The post-transient analysis window of a probe series, cut into whole forcing periods.
 
-theory.md section 7: the window starts ``transient_periods`` forcing periods after the start of
+docs/theory.md section 7: the window starts ``transient_periods`` forcing periods after the start of
 motion (t = 0 of the run file's ``time``) and runs to the end of the series. It is cut into whole
 periods [t0 + jT, t0 + (j + 1)T), j = 0 ... n - 1; a trailing partial period is dropped, so every
 maximum and every spectrum is taken over an integer number of forcing periods. A sample belongs to

@@ -2,7 +2,7 @@
 
 Prints, for modes 1..N, the period T_n (s) and T_n/T1 of sigma_n^2 = g k_n tanh(k_n h),
 k_n = n pi / L, then the resonances inside the studied range and the critical depth ratio h/L
-where the first mode's cubic coefficient changes sign (theory.md 1 and 4.3).
+where the first mode's cubic coefficient changes sign (docs/theory.md 1 and 4.3).
 """
 
 from __future__ import annotations

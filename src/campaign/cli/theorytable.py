@@ -1,8 +1,8 @@
 """Theory curves as WEFD tables (campaign.io.build_wefd_dataset), for ``campaign theory``.
 
-- ``linear_table``: steady linear eta_max (std 0), theory.md 2.2;
+- ``linear_table``: steady linear eta_max (std 0), docs/theory.md 2.2;
 - ``duffing_table``: steady secular branches (extra ``branch`` dim, NaN where a branch does not
-  exist), their stability, |beta1| and the fold periods, theory.md 4;
+  exist), their stability, |beta1| and the fold periods, docs/theory.md 4;
 - ``modal_table``: the multimodal ODEs integrated in time and reduced like a simulation
   (``campaign.analysis.wefd.maxima_statistics``: mean and std of the maxima after the transient).
 
@@ -57,7 +57,7 @@ def _base_attrs(model: str, tank: Tank, gravity: float, limits: ValidityLimits) 
         "first_natural_period": t1,
         **{f"resonance_{k}_period_ratio": v for k, v in res.items()},
         **limits.to_attrs(),
-        "validity_definition": "ok, or ';'-separated flags of campaign.theory.validity (theory.md section 6)",
+        "validity_definition": "ok, or ';'-separated flags of campaign.theory.validity (docs/theory.md section 6)",
     }
 
 

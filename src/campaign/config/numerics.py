@@ -30,7 +30,7 @@ MODELS = ("linear", "modal", "sph")
 
 @dataclass(frozen=True)
 class LinearSettings:
-    """Linear modal theory (theory.md section 2): the forced response summed over the modes."""
+    """Linear modal theory (docs/theory.md section 2): the forced response summed over the modes."""
 
     damping: float = 0.0
     """Damping ratio xi of every mode (dimensionless, 0 <= xi < 1); inviscid theory has 0."""

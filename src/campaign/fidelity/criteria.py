@@ -1,4 +1,4 @@
-"""Validity criteria of each fidelity level, in the terms of ../shared/theory.md section 6.
+"""Validity criteria of each fidelity level, in the terms of docs/theory.md section 6.
 
 A level is valid for a scene when every one of its criteria holds. Each criterion compares one
 measure of ``campaign.fidelity.measures`` with one threshold of :class:`FidelityThresholds`;
@@ -24,7 +24,7 @@ The common principle: a level is valid where the leading term it leaves out is e
   (|beta2| / |beta1| below ``ordering_tolerance``), mode 3 weakly nonlinear (its second-order
   ratio below ``wefd_tolerance``), and near the critical depth (|h/L - h_c/L| below
   ``critical_depth_margin``) either |T/T1 - 1| >= ``form_agreement_distance`` (where the
-  implicit and explicit forms agree, theory.md 6) or a backbone shift below the damping ratio.
+  implicit and explicit forms agree, docs/theory.md 6) or a backbone shift below the damping ratio.
 - sph: the predicted wave height 2 eta_max L spans at least ``min_particles_per_height``
   particle spacings dr = h / N (a wave smaller than that is noise for SPH).
 """
@@ -62,7 +62,7 @@ class FidelityThresholds:
     critical_depth_margin: float = 0.02
     """|h/L - h_c/L| below which the depth counts as close to the critical depth 0.3368."""
     form_agreement_distance: float = 0.06
-    """|T/T1 - 1| beyond which the two modal forms agree within ~1.2% at h/L = 0.35 (theory.md 6)."""
+    """|T/T1 - 1| beyond which the two modal forms agree within ~1.2% at h/L = 0.35 (docs/theory.md 6)."""
     sph_resolution: int = 40
     """N = h/dr of the SPH level when the caller does not give one."""
     min_particles_per_height: float = 4.0
@@ -70,7 +70,7 @@ class FidelityThresholds:
     les_reynolds: float = 1.0e4
     """Reynolds number U h / nu above which a breaking flow can be turbulent (LES advice)."""
     breaking_steepness: float = 0.3
-    """Wave slope max(k1 |beta1|, k3 |beta3|) from which waves steepen towards breaking (theory.md 6;
+    """Wave slope max(k1 |beta1|, k3 |beta3|) from which waves steepen towards breaking (docs/theory.md 6;
     LES advice)."""
     shifting_slope: float = 0.1
     """Wave slope max(k1 |beta1|, k3 |beta3|) below which particle shifting is advised off: the

@@ -2,7 +2,7 @@
 
 Each level names the ``campaign run`` model that produces its run file (``run_model``; None for
 the Duffing steady state, which is a table, not a series) and a rough cost per scene measured on
-a 2-core box (theory.md 7 and benchmarks/): linear milliseconds, Duffing tens of milliseconds,
+a 2-core box (docs/theory.md 7 and benchmarks/): linear milliseconds, Duffing tens of milliseconds,
 modal ODEs seconds (120 periods), SPH hours at N = 40. The criteria of each level live in
 ``campaign.fidelity.criteria``; a new level is one entry here and one function there.
 """
@@ -28,9 +28,10 @@ class Level:
 
 
 LEVELS: tuple[Level, ...] = (
-    Level("linear", "linear", 3e-3, "linear modal theory, steady damped response (theory.md 2)"),
-    Level("duffing", None, 2e-2, "secular (Duffing) steady branches of the first mode with modes 2, 3 (theory.md 4)"),
-    Level("modal", "modal", 4.0, "nonlinear multimodal ODEs integrated from rest (theory.md 3)"),
+    Level("linear", "linear", 3e-3, "linear modal theory, steady damped response (docs/theory.md 2)"),
+    Level("duffing", None, 2e-2,
+          "secular (Duffing) steady branches of the first mode with modes 2, 3 (docs/theory.md 4)"),
+    Level("modal", "modal", 4.0, "nonlinear multimodal ODEs integrated from rest (docs/theory.md 3)"),
     Level("sph", "sph", 3.6e3, "delta-LES-SPH at resolution N = h/dr (cost grows like N^3)"),
 )
 """The ladder, cheapest first."""

@@ -1,20 +1,20 @@
 """What the theories predict for a scene before anything is run: the numbers the criteria test.
 
 Every measure is dimensionless and comes from the closed forms of ``campaign.theory`` (no time
-integration, a few milliseconds per scene), in the terms of ../shared/theory.md:
+integration, a few milliseconds per scene), in the terms of docs/theory.md:
 
 - ``linear_beta1`` = |B_1| / L and ``linear_eta_max`` (max over the probes) of the damped steady
-  linear response (theory.md 2.2), ``mode3_beta`` = |B_3| / L;
+  linear response (docs/theory.md 2.2), ``mode3_beta`` = |B_3| / L;
 - ``second_order_ratio`` = |a| (|h0| + |h2|): the mode-2 response a^2 (h0 + h2 cos 2 theta)
-  (theory.md 4.1) relative to the mode-1 amplitude a = B_1. It is the leading term linear theory
+  (docs/theory.md 4.1) relative to the mode-1 amplitude a = B_1. It is the leading term linear theory
   leaves out (the beta2 set-up and the crest-trough asymmetry); the WEFD error of linear theory
   against the modal ODEs was measured at 0.7 - 1.0 times this ratio (README, fidelity section);
   it is singular at T = 2 T2 (h2), so it also measures the closeness to that secondary resonance;
 - ``mode3_second_order`` = k3 |B3| (|E3 + 1/E3| + |1/E3 - 3/E3^3|) / 8: Tadjbakhsh-Keller's
-  second-order terms of a mode-3 standing wave (theory.md 5) relative to its amplitude; large
-  near T = T3, where the modal system has no mode-3 self-nonlinearity (theory.md 6);
+  second-order terms of a mode-3 standing wave (docs/theory.md 5) relative to its amplitude; large
+  near T = T3, where the modal system has no mode-3 self-nonlinearity (docs/theory.md 6);
 - ``superharmonic3`` = |F3| / |sigma3^2 - 9 sigma^2 + 6 i xi sigma3 sigma| / L: the mode-3
-  response at 3 sigma forced by the cubic terms of the beta3 equation (theory.md 3.2) with
+  response at 3 sigma forced by the cubic terms of the beta3 equation (docs/theory.md 3.2) with
   beta1 = a cos theta, beta2 = a^2 (h0 + h2 cos 2 theta):
   F3 = sigma^2 a^3 [(d7 + d8)/4 + h2 (d6/2 + 2 d9 + d10)]; resonant at T = 3 T3;
 - ``second_order_amplitude`` = (|B1| ``second_order_ratio`` + |B3| ``mode3_second_order``) / L
@@ -23,16 +23,16 @@ integration, a few milliseconds per scene), in the terms of ../shared/theory.md:
   error of linear theory against the modal ODEs at every probe and grid point tried away from
   nodes of the linear response (README, fidelity section);
 - ``cubic_ratio`` = |m(sigma)| a^2 / |sigma1^2 - sigma^2|: the cubic term of the secular
-  equation against its linear detuning term (theory.md 4.1), infinite at T = T1;
+  equation against its linear detuning term (docs/theory.md 4.1), infinite at T = T1;
 - ``frequency_shift`` = max(|m(sigma)|, |m(sigma1)|) a^2 / (2 sigma1^2): the backbone shift of
-  the first natural frequency (theory.md 4.1), compared with the damping ratio (the half-width of
-  the linear peak) near the critical depth, where the sign of m is uncertain (theory.md 4.3);
+  the first natural frequency (docs/theory.md 4.1), compared with the damping ratio (the half-width of
+  the linear peak) near the critical depth, where the sign of m is uncertain (docs/theory.md 4.3);
 - the secular branches (damped, m at the forcing and at the natural frequency) inside the secular
   range: ``duffing_beta1`` (largest |a| / L of the stable branches), ``duffing_eta_max``,
   ``stable_branches`` (2 inside a hysteresis loop), ``duffing_spread`` (relative spread of the two
   m evaluations, campaign.theory.validity.relative_spread);
 - ``beta1`` and ``eta_max``: the best prediction (secular where it exists, linear otherwise),
-  ``steepness`` = k1 |beta1| = pi beta1 (theory.md 6: potential theory stops near 0.3);
+  ``steepness`` = k1 |beta1| = pi beta1 (docs/theory.md 6: potential theory stops near 0.3);
 - ``wave_slope`` = max(k1 |beta1|, k3 |beta3|) = pi max(beta1, 3 mode3_beta): the largest slope
   of the two modes the sway forces at first order (odd modes; mode 3 resonates at T3 ~ 0.52 T1,
   where k1 |beta1| alone misses a wave three times steeper than mode 1's). A standing wave's

@@ -7,10 +7,10 @@ damping and costs a strain evaluation per pair. ``recommend_sph`` keeps LES wher
 
 - the Reynolds number Re = U h / nu of the predicted flow reaches ``les_reynolds`` (a flow that
   can become turbulent; U = omega |beta1| / tanh(k1 h), the surface velocity of the standing
-  wave, theory.md 2), **and**
+  wave, docs/theory.md 2), **and**
 - the resolved strain concentrates at the particle scale: the predicted wave slope
   max(k1 |beta1|, k3 |beta3|) (``SceneMeasures.wave_slope``: mode 3 too, which resonates near
-  T/T1 = 0.52 and is the steep wave there) reaches ``breaking_steepness`` (breaking, theory.md 6)
+  T/T1 = 0.52 and is the steep wave there) reaches ``breaking_steepness`` (breaking, docs/theory.md 6)
   or the predicted elevation reaches the roof (impact jets);
 
 and switches it off (with van Driest damping, which only acts inside LES) elsewhere. The

@@ -9,7 +9,7 @@ of one probe, with bars of one standard deviation), marker and colour by regime 
 - the modal time integration (line, std band, and the spread of its two forms when the table
   carries ``eta_max_band_low/high``),
 
-with vertical lines at T3, 2 T3, 2 T2 and T1 (theory.md section 1). Theory points whose
+with vertical lines at T3, 2 T3, 2 T2 and T1 (docs/theory.md section 1). Theory points whose
 ``validity`` flags say the theory does not apply there (``INVALID_FLAGS``: roof impact, outside
 the secular theory) are left out. Failed runs (a status other than ok, or no finite maxima) are
 drawn as red crosses on the T/T1 axis.

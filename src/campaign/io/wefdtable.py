@@ -1,6 +1,6 @@
 """WEFD table: averaged maxima of eta over an (A/L, T/T1) grid, per probe.
 
-Schema (../shared/design.md, "WEFD table"): dims ``amplitude`` (A/L), ``period_ratio`` (T/T1),
+Schema (docs/data.md 5, "WEFD table"): dims ``amplitude`` (A/L), ``period_ratio`` (T/T1),
 ``probe`` (plus ``branch`` for the Duffing steady state); data vars ``eta_max_mean``,
 ``eta_max_std``, ``n_maxima`` over (amplitude, period_ratio, [branch,] probe), ``regime`` and
 ``model`` (strings) over (amplitude, period_ratio); attributes give the window definition, the

@@ -4,7 +4,7 @@
 series and diagnostics; ``Simulation`` gives step-wise control, progress callbacks and
 save/restore (``get_state``/``from_state``); ``SPHSettings`` holds every numerics knob with the
 presets "reference" and "fast". Failures raise campaign.errors.SolverDivergence.
-Method and constants: ../shared/sph-method.md (kept beside the repository).
+Method and constants: docs/solver.md.
 
 Threads: numba's OpenMP layer busy-waits at the barriers between the parallel sweeps by default;
 on a shared machine that made two threads 5x slower than one (benchmarks/sph_throughput.py).

@@ -1,4 +1,4 @@
-"""Free-surface detection (Marrone et al. 2010; sph-method.md 6).
+"""Free-surface detection (Marrone et al. 2010; docs/solver.md 6).
 
 lambda_i = smallest eigenvalue of M_i = sum (r_j - r_i) (x) grad_i W V_j (ghosts included; M is
 symmetric for a radial kernel). lambda <= 0.2: free surface; lambda > 0.75: interior; in between

@@ -1,4 +1,4 @@
-"""Wendland C2 kernel in 2D (sph-method.md 2), as small inlined numba functions.
+"""Wendland C2 kernel in 2D (docs/solver.md 2), as small inlined numba functions.
 
 W(r, h) = alpha (1 - q/2)^4 (2q + 1) for q = r/h <= 2, alpha = 7 / (4 pi h^2) (1/m^2);
 dW/dr = -(5 alpha / h) q (1 - q/2)^3 (1/m^3). The support radius is R = 2h.

@@ -2,7 +2,7 @@
 
 Two methods (``SPHSettings.probe_method``):
 
-- ``surface_heights``: kernel-sum ("colour") threshold (sph-method.md 9, method A), below.
+- ``surface_heights``: kernel-sum ("colour") threshold (docs/solver.md 9), below.
 - ``column_heights``: the column volume, level(x_p) = sum_j V_j w1(x_p - x_j) over the fluid and
   the side-wall mirror ghosts, w1 the kernel integrated along the vertical (kernels.line_kernel).
   It is the SPH estimate of the fluid volume per unit width above x_p, so it does not depend on how

@@ -6,7 +6,8 @@ quasi-Lagrangian terms); ``preset("fast")`` is the cheap campaign model (a 2-sta
 integrator, constant delta = 0.1, no LES, Verlet-list reuse). ``to_dict``/``from_dict`` give the
 flat, JSON-able form the run records and the config validation use; unknown keys and bad values
 raise :class:`campaign.errors.InputError` naming the key, the value and what is allowed.
-Units: SI (m, s, kg); ratios are dimensionless. Constants and their sources: ../shared/sph-method.md.
+Units: SI (m, s, kg); ratios are dimensionless. Constants and their sources:
+docs/solver.md (section 10 lists every field).
 """
 
 from __future__ import annotations
@@ -37,18 +38,18 @@ DENSITY_DIFFUSION = {
     "antuono": "Antuono 2010 delta-SPH: renormalised-gradient corrected flux, constant delta",
     "les": "delta-LES-SPH: pairwise harmonic mean of (C_delta l)^2 |D| (space-time varying)",
 }
-"""Density diffusion variants (sph-method.md 4.2)."""
+"""Density diffusion variants (docs/solver.md 4.2)."""
 
 SHIFTING_LAWS = {
     "none": "particles move with the fluid velocity",
-    "sun2019": "Sun et al. 2019 shifting velocity with the free-surface projection (sph-method.md 5)",
+    "sun2019": "Sun et al. 2019 shifting velocity with the free-surface projection (docs/solver.md 5)",
     "sun2019_balanced": "sun2019 less its mass-weighted mean over the freely shifted particles: shifting moves no mass net",
     "sun2019_flow": "sun2019 with U_max read from the flow at each evaluation, min(max|u|, velocity_scale): "
                     "the shift scales with the motion (Sun 2019's Ma; the delta+ code's variable_umax)",
 }
 
 SURFACE_SHIFTING = {
-    "tangential": "the free-surface band keeps the tangential part of its shift (Sun 2019, sph-method.md 5.2)",
+    "tangential": "the free-surface band keeps the tangential part of its shift (Sun 2019, docs/solver.md 5.2)",
     "none": "no shift in the free-surface band, so the top rows keep their stacking",
 }
 """What shifting does to particles in the free-surface band."""
@@ -60,12 +61,12 @@ LES_WALL_STRAIN = {
 """Which ghost velocity the Smagorinsky strain |D| reads at the walls (SPHSettings docstring says why)."""
 
 VICINITY_SHIFTING = {
-    "full": "no rule below the band: the rows under it are shifted in full (Sun 2019 as sph-method.md 5.2)",
+    "full": "no rule below the band: the rows under it are shifted in full (Sun 2019 as written, docs/solver.md 5.2)",
     "tangential": "interior particles within R of a free-surface particle keep the tangential part (Sun 2017)",
     "none": "interior particles within R of a free-surface particle are not shifted",
 }
 """What shifting does to the vicinity of the free surface: interior particles within R of a
-free-surface particle (sph-method.md 5.2 marks Sun 2017's vicinity band unverified)."""
+free-surface particle (docs/solver.md 5.2 measures the three rules)."""
 
 STARTUPS = {
     "tank_rest": "fluid at rest in the tank frame at t = 0 (the scene's ramp, if any, smooths the start)",
@@ -74,7 +75,7 @@ STARTUPS = {
 """Start-up choices; the scene's sway ramp (``ramp_periods``) applies on top of either."""
 
 PROBE_METHODS = {
-    "threshold": "highest y where the kernel-sum colour crosses probe_threshold (sph-method.md 9, method A)",
+    "threshold": "highest y where the kernel-sum colour crosses probe_threshold (docs/solver.md 9)",
     "volume": "column volume sum V_j w1(x_p - x_j): the level of the volume continuity conserves (probes.py)",
 }
 """How a probe reads the surface (sph.probes)."""
@@ -139,7 +140,7 @@ class SPHSettings:
     volume m/rho follows the particle's own motion and the mass stays where the fluid is. With fixed
     masses (False, Sun 2019) a shift carries its particle's mass with it: long runs lift the mass
     centre and gain energy (README, stability). Needs quasi_lagrangian; no effect without shifting.
-    free_surface_projection: apply the free-surface rule to the shifting (sph-method.md 5.2), and
+    free_surface_projection: apply the free-surface rule to the shifting (docs/solver.md 5.2), and
     surface_shifting: which rule (a key of SURFACE_SHIFTING) in the band lambda <= 0.75 or flagged.
     vicinity_shifting: a key of VICINITY_SHIFTING (with free_surface_projection). "none" (default)
     takes the dispersion error out (README, "Shifting at the free surface"): at T = 1.5 T1,

@@ -1,4 +1,4 @@
-"""One right-hand-side evaluation of delta-LES-SPH: two fused neighbour sweeps (sph-method.md 13).
+"""One right-hand-side evaluation of delta-LES-SPH: two fused neighbour sweeps (docs/solver.md 13).
 
 Sweep 1 (per fluid particle, over its candidates within R): renormalisation matrix M, kernel
 gradient sum, raw density gradient, the velocity gradients (with no-slip ghosts for the

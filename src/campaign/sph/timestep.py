@@ -1,4 +1,4 @@
-"""Adaptive time step (sph-method.md 8.2): dt = min(dt_acoustic, dt_force, dt_viscous, dt_diffusion).
+"""Adaptive time step (docs/solver.md 8.2): dt = min(dt_acoustic, dt_force, dt_viscous, dt_diffusion).
 
 dt_acoustic = C_a l / (c0 + max|u|), dt_force = C_f sqrt(l / max|a|), dt_viscous = C_v l^2 / nu_max,
 dt_diffusion = C_d l^2 / nu_delta_max, with l the length scale of the settings (kernel support R by

@@ -1,4 +1,4 @@
-"""Mirror ghost particles for the rectangular tank (sph-method.md 7.1).
+"""Mirror ghost particles for the rectangular tank (docs/solver.md 7.1).
 
 Walls at x = 0 (left), x = L (right), y = 0 (bottom) and y = H (roof), at rest in the tank frame.
 Every fluid particle within ``reach`` of a wall gets its mirror image across that wall, and across
@@ -17,7 +17,7 @@ reaches the wall, so a particle pushed at a wall by its fluid neighbours (a run-
 contact line) can drift through it at 0.05-0.1 m/s with p > 0 (A/L = 0.05, T/T1 = 0.5 at N = 10;
 A/L = 0.01, T/T1 = 0.55 at N = 20 without vicinity shifting). Reflecting its position and its
 normal velocity swaps the particle with its ghost: the same extended field, mass and kinetic
-energy kept (sph-method.md's "reflect and flag").
+energy kept (docs/solver.md 7.1).
 """
 
 from __future__ import annotations

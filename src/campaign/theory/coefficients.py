@@ -1,4 +1,4 @@
-"""Coefficients of the linear and nonlinear modal sloshing equations (theory.md sections 1-4).
+"""Coefficients of the linear and nonlinear modal sloshing equations (docs/theory.md sections 1-4).
 
 Everything the theory modules solve is built from the numbers computed here, for a tank of
 breadth L (m), still depth h (m) under gravity g (m/s^2):
@@ -7,9 +7,9 @@ breadth L (m), still depth h (m) under gravity g (m/s^2):
 - ``P_n`` (dimensionless): forcing coefficient of mode n by the sway acceleration x'',
   P_n = 4 tanh(k_n h) / (n pi) for odd n, 0 for even n;
 - ``d1 .. d10`` (1/m or 1/m^2): the nonlinear coefficients of the three-mode Moiseev system
-  (theory.md 3.2, FRLT2000 structure, re-derived and checked against Tadjbakhsh-Keller);
+  (docs/theory.md 3.2, FRLT2000 structure, re-derived and checked against Tadjbakhsh-Keller);
 - ``h0, h2`` (1/m) and the cubic coefficient ``m(sigma)`` (1/(m^2 s^2)) of the secular equation
-  m a^3 + (sigma1^2 - sigma^2) a + P1 sigma^2 A = 0 (theory.md 4.1).
+  m a^3 + (sigma1^2 - sigma^2) a + P1 sigma^2 A = 0 (docs/theory.md 4.1).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def mode_shapes(n_modes: int, positions, length: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ModalCoefficients:
-    """The coefficients of theory.md 3.2 for one tank (SI units).
+    """The coefficients of docs/theory.md 3.2 for one tank (SI units).
 
     ``sigma`` and ``P`` hold modes 1 .. n_modes (index 0 is mode 1); ``d`` holds d1 .. d10
     (``d[0]`` is d1).
@@ -88,7 +88,7 @@ class ModalCoefficients:
 
 def modal_coefficients(length: float = 1.0, depth: float = 0.35, gravity: float = 9.81,
                        n_modes: int = 3) -> ModalCoefficients:
-    """sigma_n, P_n (n = 1 .. max(n_modes, 3)) and d1 .. d10 of theory.md 3.2.
+    """sigma_n, P_n (n = 1 .. max(n_modes, 3)) and d1 .. d10 of docs/theory.md 3.2.
 
     With p = pi/L and E_i = tanh(i pi h / L).
     """
@@ -133,7 +133,7 @@ def second_mode_coefficients(sigma, coeffs: ModalCoefficients) -> tuple[np.ndarr
 
 
 def cubic_coefficient(sigma, coeffs: ModalCoefficients) -> np.ndarray:
-    """m(sigma) = sigma^2 [d1 (h2/2 - h0) - d2/2 - 2 d3 h2] (1/(m^2 s^2)), theory.md 4.1.
+    """m(sigma) = sigma^2 [d1 (h2/2 - h0) - d2/2 - 2 d3 h2] (1/(m^2 s^2)), docs/theory.md 4.1.
 
     m < 0 is a soft spring (the resonance bends to T > T1), m > 0 a hard one.
     """

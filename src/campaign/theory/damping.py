@@ -1,4 +1,4 @@
-"""Estimates of the modal damping ratio xi_n (theory.md 2.4), to choose ``--damping`` from physics.
+"""Estimates of the modal damping ratio xi_n (docs/theory.md 2.4), to choose ``--damping`` from physics.
 
 - ``laminar_damping``: Stokes boundary layers on the bottom and the two end walls of a 2D tank,
   xi_n = sqrt(nu / (2 sigma_n)) k_n E_n (L/2 - h + sinh(2 k_n h) / (2 k_n)) / (L sinh^2(k_n h));

@@ -1,4 +1,4 @@
-"""Steady-state secular (Duffing-like) response of the first mode (theory.md 4).
+"""Steady-state secular (Duffing-like) response of the first mode (docs/theory.md 4).
 
 For x = A cos(theta), theta = sigma t, beta1 = Re(a e^{i theta}) solves
 
@@ -13,7 +13,7 @@ Every root is a steady branch; its stability is that of the averaged (slow-flow)
 m frozen: stable iff (c + m u)(c + 3 m u) + delta^2 > 0 (the middle root of an S-curve is the
 saddle). Branches are "upper", "lower" (stable) and "unstable" (see ``secular_branches``). Folds (jump periods) are where the number of roots changes through a
 double root. ``branch_eta_extrema`` rebuilds one period of eta at the probes for a branch
-(theory.md 4.4). Use only for 0.8 <= T/T1 <= ~1.24: m is singular at T = 2 T2.
+(docs/theory.md 4.4). Use only for 0.8 <= T/T1 <= ~1.24: m is singular at T = 2 T2.
 
 The cubic keeps damping on mode 1 only; the ODEs damp mode 2 as well, whose lagging 2-theta
 response adds an O(xi a^2) damping-like term: at exact resonance (A/L = 0.001, xi = 0.01) the ODE's
@@ -213,7 +213,7 @@ def branch_eta_extrema(coeffs: ModalCoefficients, amplitude_ratio: float, period
     """Max and min over one period of eta at the probes, and max |beta1| (m), for branches ``a``.
 
     ``period_ratio`` and ``a`` (complex beta1 fundamentals, m) have the same shape (N,); NaN
-    entries give NaN. Modes 1..3 follow theory.md 4.4 (beta2 and beta3 from their equations,
+    entries give NaN. Modes 1..3 follow docs/theory.md 4.4 (beta2 and beta3 from their equations,
     beta1's higher harmonics in one pass); modes 4..coeffs.n_modes are linear. Returns
     (eta_max (N, n_probes), eta_min (N, n_probes), beta1_max (N,)).
     """

@@ -1,4 +1,4 @@
-"""Linear sloshing theory (theory.md sections 1-2): natural periods and the forced response.
+"""Linear sloshing theory (docs/theory.md sections 1-2): natural periods and the forced response.
 
 Each mode obeys beta_n'' + 2 xi sigma_n beta_n' + sigma_n^2 beta_n = P_n x''(t) (beta_n in m,
 xi the modal damping ratio, the same for every mode), and the free surface at a probe s (m from
@@ -42,7 +42,7 @@ __all__ = [
 
 LINEAR_MODES = 201
 """Default number of modes: at the wall probe s = 0.01 m, 51 modes leave a 7e-4 relative error
-(A/L = 0.01, T/T1 = 0.9), 201 modes 3e-5; the series converges like 1/n^2 (theory.md 2.2)."""
+(A/L = 0.01, T/T1 = 0.9), 201 modes 3e-5; the series converges like 1/n^2 (docs/theory.md 2.2)."""
 
 STARTS = ("rest", "impulsive", "steady")
 """Starting conditions of ``linear_series``."""

@@ -4,9 +4,9 @@
 tank), drives the system with the scene's own sway acceleration (its start-up ramp included),
 steps it with fixed-step RK4 (``steps_per_period`` steps per forcing period) and rebuilds eta at
 the probes from the modal coordinates, eta(s, t) = sum_n beta_n(t) cos(n pi s / L) / L
-(theory.md 3.4). ``integrate_many`` does the same for many scenes in one compiled loop, which is
+(docs/theory.md 3.4). ``integrate_many`` does the same for many scenes in one compiled loop, which is
 how a 111-point WEFD curve is computed. A run whose |beta_1| exceeds ``blowup_ratio`` L, or whose
-state stops being finite, is flagged in ``status`` and NaN from then on (theory.md 3.3).
+state stops being finite, is flagged in ``status`` and NaN from then on (docs/theory.md 3.3).
 """
 
 from __future__ import annotations
@@ -40,17 +40,17 @@ class ModalSettings:
     """Numerics and model choices of the multimodal ODE run (all recorded in its run file)."""
 
     damping: float = 0.01
-    """Modal damping ratio xi, the same for every mode (theory.md 2.4); 0 <= xi < 1."""
+    """Modal damping ratio xi, the same for every mode (docs/theory.md 2.4); 0 <= xi < 1."""
     form: str = "implicit"
-    """"implicit" (as written) or "explicit" (consistently truncated), theory.md 3.3."""
+    """"implicit" (as written) or "explicit" (consistently truncated), docs/theory.md 3.3."""
     n_modes: int = 61
     """Modes kept: 1..3 nonlinear, 4..n_modes linear (>= 3). 61 modes put the wall probes' WEFD
     within 0.1% (s = 0.05 m) and 0.4% (s = 0.01 m) of 201 modes; 15 (the reference setup of
-    theory.md 3.3) leave 1-2% there."""
+    docs/theory.md 3.3) leave 1-2% there."""
     steps_per_period: int = 200
     """RK4 steps per forcing period (a multiple of the output samples per period)."""
     blowup_ratio: float = 0.8
-    """|beta_1| / L beyond which the run is declared invalid (theory.md 3.3)."""
+    """|beta_1| / L beyond which the run is declared invalid (docs/theory.md 3.3)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "damping", check_damping(self.damping, "damping"))

@@ -1,4 +1,4 @@
-"""The nonlinear multimodal equations (theory.md 3.2-3.3) and their fixed-step RK4 integration.
+"""The nonlinear multimodal equations (docs/theory.md 3.2-3.3) and their fixed-step RK4 integration.
 
 Three nonlinear modes (Moiseev ordering: beta1 = O(eps^1/3), beta2 = O(eps^2/3), beta3 = O(eps))
 plus linear modes 4 .. N, each with modal damping 2 xi sigma_n beta_n':
@@ -31,7 +31,7 @@ __all__ = ["STATUS_OK", "STATUS_BLOWUP", "STATUS_NONFINITE", "modal_acceleration
 
 STATUS_OK = 0
 STATUS_BLOWUP = 1
-"""|beta_1| exceeded the blow-up limit (theory.md 3.3: 0.8 L)."""
+"""|beta_1| exceeded the blow-up limit (docs/theory.md 3.3: 0.8 L)."""
 STATUS_NONFINITE = 2
 """The state stopped being finite."""
 

@@ -1,4 +1,4 @@
-"""Validity limits of the theories (theory.md section 6), turned into flags on each result.
+"""Validity limits of the theories (docs/theory.md section 6), turned into flags on each result.
 
 A theory result outside its limits is kept but marked: ``point_flags`` returns "ok" or a
 ";"-separated list of

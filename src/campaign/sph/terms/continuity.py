@@ -1,4 +1,4 @@
-"""Continuity equation terms (sph-method.md 4.1, 4.2), per pair i-j with j a fluid or ghost neighbour.
+"""Continuity equation terms (docs/solver.md 4.1, 4.2), per pair i-j with j a fluid or ghost neighbour.
 
 Notation: d = r_j - r_i (m), F = (dW/dr)/r (1/m^4), grad_i W_ij = -F d, V_j = m_j/rho_j (m^2).
 drho_i/dt = -rho_i sum (uh_j - uh_i).grad_i W V_j + sum (rho_j du_j + rho_i du_i).grad_i W V_j + D_i

@@ -1,11 +1,11 @@
-"""Tank-frame body force and the ghost pressure it implies (sph-method.md 1, 7.1).
+"""Tank-frame body force and the ghost pressure it implies (docs/solver.md 1, 7.1).
 
 In the frame moving with the tank the walls are at rest and the fluid feels
 f(t) = (-x''(t), -g) (m/s^2), x'' the sway acceleration. A mirror ghost at r_g of fluid particle f
 carries the hydrostatic-plus-inertial extension of the pressure (dp = rho f.dr, so dp/dn = rho f.n
 at the wall). With the linear equation of state p = c0^2 (rho - rho0) this integrates exactly to
 rho_g = rho_f exp(f.(r_g - r_f) / c0^2), p_g = c0^2 (rho_g - rho0); to first order
-p_g = p_f + rho_f f.(r_g - r_f) (sph-method.md 7.1). The exact form keeps the compressible
+p_g = p_f + rho_f f.(r_g - r_f) (docs/solver.md 7.1). The exact form keeps the compressible
 hydrostatic state rho = rho0 exp(g (h_s - y) / c0^2) of the initial lattice in discrete balance.
 """
 

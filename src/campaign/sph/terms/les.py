@@ -1,4 +1,4 @@
-"""Sub-grid (LES) closures of delta-LES-SPH (sph-method.md 4.2c, 4.3, 4.4); viscosities in m^2/s.
+"""Sub-grid (LES) closures of delta-LES-SPH (docs/solver.md 4.2c, 4.3, 4.4); viscosities in m^2/s.
 
 |D| = sqrt(2 D:D) with D = (grad u + grad u^T)/2 (1/s). Smagorinsky: nu_T = (Cs l f_vD)^2 |D| with
 Cs = 0.18 and l the filter length (the kernel support). Dynamic density diffusion:

@@ -1,4 +1,4 @@
-"""Momentum equation terms (sph-method.md 4.3), per pair i-j; accelerations in m/s^2.
+"""Momentum equation terms (docs/solver.md 4.3), per pair i-j; accelerations in m/s^2.
 
 du_i/dt = -(1/rho_i) sum F^p_ij grad_i W V_j + f(t) + (1/rho_i) sum K mu_ij pi_ij grad_i W V_j
           + (rho0/rho_i) [sum (u_j (du_j.grad W) + u_i (du_i.grad W)) V_j - u_i sum (du_j - du_i).grad W V_j]

@@ -1,4 +1,4 @@
-"""Particle shifting (sph-method.md 5): Sun et al. 2019 law with the free-surface rule.
+"""Particle shifting (docs/solver.md 5): Sun et al. 2019 law with the free-surface rule.
 
 du_i = -C_sh sum [1 + R_t (W_ij / W(dr))^n_t] grad_i W V_j, C_sh = 2h U_max (m^2/s), clipped to
 |du| <= clip U_max. Free surface (Marrone lambda, flag from the scan test): lambda < 0.4 -> du = 0;
