@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: campaign readme-figure test test-all bench lint clean-venv
+.PHONY: campaign readme-figure test test-all bench lint clean-venv docs-figures
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -39,6 +39,10 @@ test-all: $(STAMP)
 ## benchmark scripts: they print figures, they assert nothing
 bench: $(STAMP)
 	for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
+
+## the docs pages' figures (docs/figures/*.png) and tables from the study tables docs/studies/*.csv
+docs-figures: $(STAMP)
+	$(BIN)/python studies/docs_figures.py
 
 clean-venv:
 	rm -rf $(VENV)
