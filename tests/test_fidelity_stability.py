@@ -124,6 +124,42 @@ def test_default_campaign_has_no_stability_jobs(tmp_path):
 
 # ----------------------------------------------------------------- the rest of the matrix (slow)
 FAST = {"c0-far-below"}
+RULE = "weakly compressible rule broken"
+DT_FLOOR = "time step"
+
+EXPECTED = {
+    "resonant": ("stable", ""),
+    "A0.05-T1": ("stable", ""),
+    "A0.05-T0.5": ("stable", ""),
+    "A0.05-T1.6": ("stable", ""),
+    "coarsest-N10": ("stable", ""),
+    "violent-300s": ("stable", ""),
+    "still-noshift": ("stable", ""),
+    "still-300s-mass-flux": ("stable", ""),
+    "c0-limit": ("stable", ""),
+    "c0-below": ("stopped", RULE),
+    "c0-far-below": ("stopped", RULE),
+    "cfl-acoustic-0.6": ("stable", ""),
+    "cfl-acoustic-1.5": ("stable", ""),
+    "cfl-diffusion-0.1": ("stopped", DT_FLOOR),
+    "cfl-diffusion-0.2": ("stopped", RULE),
+    "fill-0.1": ("stable", ""),
+    "fill-0.6": ("stable", ""),
+    "roof": ("stopped", RULE),
+    "still-300s": ("violated", "energy_budget_fraction"),
+    "forced-300s": ("violated", "energy_budget_fraction"),
+    "forced-300s-mass-flux": ("violated", "energy_budget_fraction"),
+}
+"""The outcome each case must have with the reference preset's terms at N = 10, 8 periods: "stable"
+(its full duration, every stated bound kept), "stopped" with the named reason (a fragment of the
+SolverDivergence message), or "violated" with the named bound among those broken (the known
+findings, KNOWN_VIOLATIONS). From README, "Stability at the extremes", the short cases re-run with
+this test's solver (docs/testing.md says which), the 300 s cases as measured there. Beyond their limits
+a named stop is what the matrix asks for: c0 at 0.7 and 0.3 of the rule (rule broken at 2.95 s and
+at once), the uncapped diffusion factors 0.1 (dt floor at 3.49 s) and 0.2 (rule broken at 0.73 s),
+the roof (rule broken at 1.03 s). The acoustic CFL 1.5 runs through with the reference terms (LES's
+viscosity damps it; energy +0.043): with the auto terms (no LES) it stops, AUTO_EXPECTED."""
+
 KNOWN_VIOLATIONS = {
     "still-300s": "particle shifting (sun2019) drives a slow circulation in still water (1.4 cm/s at N = 10) and "
                   "the particles' mean height rises steadily (+0.08 dr in 300 s) with their densities unchanged: "
@@ -138,27 +174,56 @@ KNOWN_VIOLATIONS = {
                              "+0.134 of the energy scale (bound 0.05; +0.145 with another order of sums, "
                              "sort_interval 49), against +0.695 with fixed masses (solver of 7b56d3f)",
 }
-"""Cases that break a stated bound with the reference preset's terms (issue 7 findings): strict
-xfail, so a fixed solver turns them into failures that ask for this list to shrink. All three are
-quiet scenes; with the terms that follow the scene (physics="auto") they run without shifting and
-keep every bound (test_case_with_auto_physics_runs_stably_or_stops_with_a_named_reason)."""
+"""Cases that break a stated bound with the reference preset's terms (issue 7 findings), expected
+as "violated" with that bound (EXPECTED): a fixed solver turns them into failures that ask for this
+list to shrink, and a case that stops or breaks another way fails too. All three are quiet scenes;
+with the terms that follow the scene (physics="auto") they run without shifting and keep every
+bound (AUTO_EXPECTED); docs/testing.md says which settings keep a 300 s run within bounds."""
 
 
-def _matrix_params():
-    return [pytest.param(name, marks=[pytest.mark.xfail(strict=True, reason=KNOWN_VIOLATIONS[name])]
-                         if name in KNOWN_VIOLATIONS else []) for name in CASES if name not in FAST]
+def _check_outcome(row, expected):
+    """``row`` ended as ``expected`` = (outcome, reason fragment or bound name)."""
+    outcome, detail = expected
+    summary = (row["outcome"], row["reason"], row["violated"], row["time"])
+    assert row["outcome"] == outcome, summary
+    if outcome == "stable":
+        assert row["reason"] == "" and row["violated"] == "", summary
+        assert row["time"] == pytest.approx(row["duration"]) and row["particle"] == -1
+    elif outcome == "stopped":
+        assert detail in row["reason"], summary
+        assert 0.0 <= row["time"] < row["duration"] and row["step"] >= 0, summary
+    else:
+        assert detail in row["violated"].split(";"), summary
+        assert row["time"] == pytest.approx(row["duration"]), summary
+
+
+def test_every_case_has_an_expected_outcome():
+    assert set(EXPECTED) == set(CASES)
+    assert set(KNOWN_VIOLATIONS) == {name for name, (outcome, _) in EXPECTED.items() if outcome == "violated"}
+    assert set(_auto_params()) <= set(AUTO_EXPECTED)
+    assert EXPECTED["c0-far-below"] == ("stopped", RULE)  # test_c0_far_below_the_limit_stops_at_once_...
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", _matrix_params())
-def test_case_runs_stably_or_stops_with_a_named_reason(name):
+@pytest.mark.parametrize("name", [name for name in CASES if name not in FAST])
+def test_case_ends_as_expected(name):
     row = run_case(name, resolution=10, periods=8.0)
     json.dumps(row)  # a row is a plain record
-    assert row["outcome"] in ("stable", "stopped"), (row["outcome"], row["reason"], row["violated"])
-    if row["outcome"] == "stopped":
-        assert row["reason"] and 0.0 <= row["time"] < row["duration"] and row["step"] >= 0
-    else:
-        assert row["violated"] == "" and row["time"] == pytest.approx(row["duration"])
+    _check_outcome(row, EXPECTED[name])
+
+
+AUTO_EXPECTED = {
+    "A0.05-T1.6": ("stable", ""),
+    "still-300s": ("stable", ""),
+    "forced-300s": ("stable", ""),
+    "cfl-acoustic-0.6": ("stable", ""),
+    "cfl-acoustic-1.5": ("stopped", RULE),
+    "fill-0.1": ("stable", ""),
+}
+"""The outcome of each distinct auto-terms run (``_auto_params``), from README ("With the terms that
+follow the scene"): every case stable but the acoustic CFL 1.5, 2.5 times its limit, which stops on
+the weakly compressible rule (at 4.59 s) without LES; still-300s (energy -0.005) and forced-300s
+(+0.0275) keep every bound."""
 
 
 def _auto_params():
@@ -178,15 +243,13 @@ def _auto_params():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", _auto_params())
-def test_case_with_auto_physics_runs_stably_or_stops_with_a_named_reason(name):
+def test_case_with_auto_physics_ends_as_expected(name):
     """With the terms a fidelity: auto campaign gives each scene no case breaks a stated bound: the
     quiet long runs, which every shifting law breaks with fixed masses (KNOWN_VIOLATIONS), run
     without shifting."""
     row = run_case(name, resolution=10, periods=8.0, physics="auto")
     assert row["physics"].startswith("auto:")
-    assert row["outcome"] in ("stable", "stopped"), (row["outcome"], row["reason"], row["violated"])
-    if row["outcome"] == "stable":
-        assert row["violated"] == "" and row["time"] == pytest.approx(row["duration"])
+    _check_outcome(row, AUTO_EXPECTED[name])
 
 
 def test_auto_physics_follows_each_case_scene_under_its_own_settings():

@@ -2,6 +2,9 @@
 independence, the failure modes, the start-up choices and the simulate() helper."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numba
 import numpy as np
@@ -33,43 +36,105 @@ N_HYDRO = 20
 
 @pytest.fixture(scope="module")
 def hydrostatic():
-    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure sampled every 5 ms."""
+    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure sampled every 5 ms. One
+    numba thread while it runs (the function-scoped fixture is not active yet), restored after."""
+    before = numba.get_num_threads()
     numba.set_num_threads(1)
-    sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
-    start = sim.particles()
-    errors = []
-    for t in np.arange(0.505, 1.0 + 1e-9, 0.005):
-        sim.advance(t)
-        p = sim.particles()
-        errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
+    try:
+        sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
+        start = sim.particles()
+        errors = []
+        for t in np.arange(0.505, 1.0 + 1e-9, 0.005):
+            sim.advance(t)
+            p = sim.particles()
+            errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
+    finally:
+        numba.set_num_threads(before)
     return sim, start, np.array(errors)
 
 
 def test_hydrostatic_pressure_level_and_drift(hydrostatic):
-    """docs/solver.md 12.2 targets at coarse N. delta-LES has no diffusion at rest, so the acoustic
-    ripple the free-surface rows launch (vertical quarter-wave, 4 h/c0 = 0.07 s) is not damped:
-    the pressure error is averaged over 0.5 ... 1 s (seven acoustic periods)."""
+    """The short version of docs/solver.md 12.2 (1 s at N = 20; the method's 10 s run is the slow
+    test_hydrostatic_tank_for_ten_seconds_at_n20 in test_sph_slow.py). delta-LES has no diffusion
+    at rest, so the acoustic ripple the free-surface rows launch (vertical quarter-wave, 4 h/c0 =
+    0.07 s) is not damped: the pressure error is averaged over 0.5 ... 1 s (seven acoustic periods).
+    Measured (one thread): pressure error 0.50 % below the top 3 rows (the method's target 1 %),
+    speed 9.6e-5 sqrt(g h) at 1 s, probes within 0.0098 dr of the still level, particle RMS drift
+    0.0009 dr; bounds 1 %, 5e-4 sqrt(g h), 0.03 dr and 0.005 dr (margins 2x to 5x; the method's
+    10 s targets are 1 %, 1e-2 sqrt(g h), 0.1 dr and 0.1 dr)."""
     sim, start, errors = hydrostatic
     p = sim.particles()
     g, h = 9.81, 0.35
     dr = h / N_HYDRO
     below = p["y"] < h - 3.5 * dr
     assert np.abs(errors.mean(axis=0)[below]).max() < 0.01
-    assert np.hypot(p["u"], p["v"]).max() < 0.01 * math.sqrt(g * h)
+    assert np.hypot(p["u"], p["v"]).max() < 5e-4 * math.sqrt(g * h)
     _, eta = sim.series()
-    assert np.abs(eta).max() < 0.1 * dr
+    assert np.abs(eta).max() < 0.03 * dr
     drift = np.sqrt(np.mean((p["x"] - start["x"]) ** 2 + (p["y"] - start["y"]) ** 2))
-    assert drift < 0.1 * dr
+    assert drift < 0.005 * dr
 
 
 def test_particle_count_and_volume_conserved(hydrostatic):
+    """Volume drift measured 1.8e-5 over 1 s at N = 20 (bound 5e-5, margin 2.7x); the largest density
+    deviation is the hydrostatic start's, expm1(g (h - dr/2) / c0^2) = 0.0084 (measured 0.0085 with the
+    acoustic ripple; bound 1.05 times it)."""
     sim, start, _ = hydrostatic
     d = sim.diagnostics()
     assert sim.particles()["x"].size == start["x"].size == sim.n_fluid
-    assert np.all(np.abs(d["volume"] / d["volume"][0] - 1.0) < 5e-3)
+    assert np.all(np.abs(d["volume"] / d["volume"][0] - 1.0) < 5e-5)
     np.testing.assert_allclose(d["time"], np.arange(d["time"].size) * 0.005, atol=1e-12)
-    assert d["max_density_deviation"].max() < 0.01
+    c0, h, dr = sim.model.sound_speed, 0.35, 0.35 / N_HYDRO
+    assert d["max_density_deviation"].max() < 1.05 * math.expm1(9.81 * (h - dr / 2) / c0**2)
     assert np.all(d["dt"][1:] > 0)
+
+
+@pytest.fixture(scope="module")
+def hydrostatic_ten_seconds():
+    """sph-method.md 12.2 as the method asks: the reference model at rest, N = 20, 10 s (134 s wall on
+    one thread of the shared box); pressure averaged over the last 0.5 s."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
+        start = sim.particles()
+        errors = []
+        for t in np.arange(9.505, 10.0 + 1e-9, 0.005):
+            sim.advance(t)
+            p = sim.particles()
+            errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
+    finally:
+        numba.set_num_threads(before)
+    return sim, start, np.array(errors)
+
+
+@pytest.mark.slow
+def test_hydrostatic_tank_for_ten_seconds_at_n20(hydrostatic_ten_seconds):
+    """Over 10 s the still level stays within the method's 0.1 dr (measured: probes within 0.049 dr,
+    their mean +0.010 dr at 10 s) and the volume within 1.8e-5 (bound 5e-5)."""
+    sim, _, _ = hydrostatic_ten_seconds
+    dr = 0.35 / N_HYDRO
+    _, eta = sim.series()
+    assert np.abs(eta).max() < 0.1 * dr
+    d = sim.diagnostics()
+    assert np.all(np.abs(d["volume"] / d["volume"][0] - 1.0) < 5e-5)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="particle shifting's slow circulation in still water (README, Stability at "
+                                       "the extremes: it starts between 5 and 10 s) breaks the method's 10 s targets "
+                                       "at N = 20: measured pressure error 3.7 %, speed 1.3e-2 sqrt(g h), particle "
+                                       "RMS drift 0.47 dr (targets 1 %, 1e-2 sqrt(g h), 0.1 dr)")
+def test_hydrostatic_tank_for_ten_seconds_meets_the_pressure_speed_and_drift_targets(hydrostatic_ten_seconds):
+    sim, start, errors = hydrostatic_ten_seconds
+    p = sim.particles()
+    g, h = 9.81, 0.35
+    dr = h / N_HYDRO
+    below = p["y"] < h - 3.5 * dr
+    drift = np.sqrt(np.mean((p["x"] - start["x"]) ** 2 + (p["y"] - start["y"]) ** 2))
+    assert np.abs(errors.mean(axis=0)[below]).max() < 0.01
+    assert np.hypot(p["u"], p["v"]).max() < 0.01 * math.sqrt(g * h)
+    assert drift < 0.1 * dr
 
 
 @pytest.mark.parametrize("preset, changes", [("reference", {}), ("fast", {}), ("reference", {"mass_flux": True}),
@@ -98,7 +163,7 @@ def test_restart_is_bit_for_bit(preset, changes):
         # the masses moved; their sum only by the wall ghosts' share (1.4e-8 here with RK4): a ghost's
         # density carries the hydrostatic correction, so its flux and its parent's do not cancel exactly
         assert np.abs(mass / start - 1.0).max() > 1e-4
-        assert abs(mass.sum() / start.sum() - 1.0) < 1e-7
+        assert abs(mass.sum() / start.sum() - 1.0) < 3e-8  # measured 1.4e-8 (reference), 1.1e-8 (fast): margin 2.1x
     else:
         assert np.array_equal(mass, start)
 
@@ -139,21 +204,36 @@ def test_a_checkpoint_without_a_later_diagnostic_resumes_with_nan_samples():
     assert np.array_equal(d["mass_ratio_max"][3:], sim.diagnostics()["mass_ratio_max"][3:])
 
 
-def test_results_do_not_depend_on_threads():
-    scene = Scene.from_ratios(0.02, 1.0)
-    settings = SPHSettings.preset("reference", resolution=N)
-    runs = []
-    before = numba.get_num_threads()
-    try:
-        for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
-            numba.set_num_threads(threads)
-            sim = Simulation(scene, settings, 0.02)
-            sim.advance(0.06)
-            runs.append(sim.particles())
-    finally:
-        numba.set_num_threads(before)
-    for key in runs[0]:
-        assert np.array_equal(runs[0][key], runs[1][key]), key
+THREADS_SCRIPT = """
+import sys
+import numba
+import numpy as np
+from campaign.scene import Scene
+from campaign.sph import Simulation, SPHSettings
+assert numba.get_num_threads() == 2, numba.get_num_threads()
+sim = Simulation(Scene.from_ratios(0.02, 1.0), SPHSettings.preset("reference", resolution=10), 0.02)
+sim.advance(0.06)
+np.savez(sys.argv[1], **sim.particles())
+"""
+
+
+def test_results_do_not_depend_on_threads(tmp_path):
+    """One thread here against two in a fresh process (NUMBA_NUM_THREADS=2 there, whatever this
+    process or the machine has: oversubscribed on one CPU, the sums are still split in two)."""
+    out = tmp_path / "two_threads.npz"
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
+    done = subprocess.run([sys.executable, "-c", THREADS_SCRIPT, str(out)], env=env, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert numba.get_num_threads() == 1  # the autouse fixture
+    sim = Simulation(Scene.from_ratios(0.02, 1.0), SPHSettings.preset("reference", resolution=N), 0.02)
+    sim.advance(0.06)
+    one = sim.particles()
+    two = np.load(out)
+    assert set(two.files) == set(one)
+    assert np.abs(one["u"]).max() > 0  # the tank moved
+    for key in one:
+        assert np.array_equal(one[key], two[key]), key
 
 
 def test_bad_density_fails_loudly_with_the_particle():
