@@ -100,13 +100,13 @@ properties:
           default: fixed
         amplitude: {$ref: "#/definitions/amplitude_axis"}
         period_ratio: {$ref: "#/definitions/period_axis"}
-        periods: {description: "duration (forcing periods)", type: number, exclusiveMinimum: 0, maximum: 10000}
-        transient_periods: {description: "WEFD transient (forcing periods)", type: number, minimum: 0}
-        resolution: {description: "SPH resolution N = h/dr", type: integer, minimum: 4, maximum: 1000}
+        periods: {description: "duration (forcing periods; default: the top-level periods)", type: number, exclusiveMinimum: 0, maximum: 10000}
+        transient_periods: {description: "WEFD transient (forcing periods; default: the top-level transient_periods)", type: number, minimum: 0}
+        resolution: {description: "SPH resolution N = h/dr (model sph only)", type: integer, minimum: 4, maximum: 1000}
         numerics: {description: "model settings (keys of the model's settings class)", type: object, default: {}}
-        mem_mb: {description: "memory per run job of this region (MB)", type: integer, minimum: 100}
-        runtime: {description: "wall-time request per run job of this region (minutes)", type: integer, minimum: 1}
-        threads: {description: "threads per run job of this region", type: integer, minimum: 1, maximum: 256}
+        mem_mb: {description: "memory per run job of this region (MB; default: the top-level mem_mb)", type: integer, minimum: 100}
+        runtime: {description: "wall-time request per run job of this region (minutes; default: the top-level runtime)", type: integer, minimum: 1}
+        threads: {description: "threads per run job of this region (default: the top-level threads)", type: integer, minimum: 1, maximum: 256}
   theory:
     description: theory curves drawn over the campaign (campaign theory)
     type: object
@@ -114,12 +114,16 @@ properties:
     default: {}
     properties:
       models:
+        description: theory curves computed and drawn over the runs
         type: array
         items: {enum: [linear, duffing, modal]}
         default: [linear, duffing, modal]
-      amplitude: {$ref: "#/definitions/amplitude_axis"}
+      amplitude:
+        $ref: "#/definitions/amplitude_axis"
+        description: "A/L of the theory curves (default: every amplitude of the regions): a number, a list, or 'start:stop:step'"
       period_ratio:
         $ref: "#/definitions/period_axis"
+        description: "the fine T/T1 grid of the theory curves: a number, a list, or 'start:stop:step'"
         default: "0.5:1.6:0.01"
       damping: {description: "modal damping ratio xi of the theory curves", type: number, minimum: 0, maximum: 0.5, default: 0.01}
       periods: {description: "modal theory: forcing periods integrated (default: the campaign's)", type: number, exclusiveMinimum: 0}
@@ -140,11 +144,11 @@ properties:
           additionalProperties: false
           required: [region, amplitude, period_ratio]
           properties:
-            region: {type: string}
-            amplitude: {type: number, exclusiveMinimum: 0}
-            period_ratio: {type: number, exclusiveMinimum: 0}
+            region: {description: "name of a region of this campaign", type: string}
+            amplitude: {description: "A/L of the run (a grid value of the region)", type: number, exclusiveMinimum: 0, maximum: 0.3}
+            period_ratio: {description: "T/T1 of the run (a grid value of the region)", type: number, exclusiveMinimum: 0, maximum: 10}
   stability:
-    description: "the stability matrix of issue 7 (campaign.fidelity.stability): one SPH job per case and the table results/<name>/stability.csv|nc|html; absent: not run"
+    description: "the stability matrix (campaign.fidelity.stability, docs/stability.md): one SPH job per case and the table stability.csv|nc|html in the results folder; absent: not run"
     type: object
     additionalProperties: false
     properties:

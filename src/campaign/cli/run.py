@@ -16,6 +16,7 @@ from pathlib import Path
 import yaml
 
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
+from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX, PERIODS_MAX
 from campaign.errors import InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
 from campaign.cli import COMMANDS
@@ -49,15 +50,15 @@ def register(subparsers) -> None:
         epilog="Exit status: 0 done, 2 bad input, 3 the model failed (run and status files written).",
     )
     p.add_argument("--model", choices=MODELS, help="linear theory, nonlinear modal ODEs or the SPH solver")
-    p.add_argument("--amplitude", type=_number, help="sway amplitude A/L (0 ... 0.5)")
-    p.add_argument("--period-ratio", type=_number, help="sway period T/T1 (T1: first natural period)")
+    p.add_argument("--amplitude", type=_number, help=f"sway amplitude A/L (0 ... {AMPLITUDE_MAX:g}; 0: still water)")
+    p.add_argument("--period-ratio", type=_number, help=f"sway period T/T1 (0 < T/T1 <= {PERIOD_RATIO_MAX:g}; T1: first natural period)")
     p.add_argument("--fill-depth", type=_number, help=f"still-water depth h (m; default {SCENE_DEFAULTS['fill_depth']})")
     p.add_argument("--tank-length", type=_number, help=f"tank length L (m; default {SCENE_DEFAULTS['tank_length']})")
     p.add_argument("--tank-height", type=_number, help=f"tank height (m; default {SCENE_DEFAULTS['tank_height']})")
     p.add_argument("--ramp-periods", type=_number, help="start-up ramp of the sway in periods (default 0: abrupt)")
     p.add_argument("--gravity", type=_number, help=f"g (m/s^2; default {SCENE_DEFAULTS['gravity']})")
     p.add_argument("--probes", type=number_list, help="probe distances from the left wall (m; default 0.01,0.05,0.5,0.95,0.99)")
-    p.add_argument("--periods", type=_number, help=f"duration in forcing periods (default {RUN_DEFAULTS['periods']:g})")
+    p.add_argument("--periods", type=_number, help=f"duration in forcing periods (0 < periods <= {PERIODS_MAX:g}; default {RUN_DEFAULTS['periods']:g})")
     p.add_argument("--samples-per-period", type=_integer,
                    help=f"probe samples per forcing period (default {RUN_DEFAULTS['samples_per_period']})")
     p.add_argument("--resolution", type=_integer, help="SPH resolution N = fill depth / particle spacing (default 40)")

@@ -42,9 +42,12 @@ RUN_DEFAULTS: dict[str, Any] = {
     "samples_per_period": 100,  # probe samples per forcing period (independent of the time step)
 }
 
-AMPLITUDE_MAX = 0.5
-PERIOD_RATIO_MAX = 100.0
-PERIODS_MAX = 1.0e5
+AMPLITUDE_MAX = 0.3
+"""Largest sway amplitude A/L of a run or a campaign (config/schema.yaml holds the same bound, tested)."""
+PERIOD_RATIO_MAX = 10.0
+"""Largest T/T1 of a run or a campaign (the schema's bound too)."""
+PERIODS_MAX = 1.0e4
+"""Longest duration in forcing periods of a run or a campaign (the schema's bound too)."""
 SAMPLES_RANGE = (4, 100_000)
 
 _SCENE_FIELD_OPTION = {
