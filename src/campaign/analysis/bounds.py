@@ -2,7 +2,7 @@
 
 One rule for every SPH run: the stability matrix (campaign.fidelity.stability) applies it to its
 cases, ``campaign run`` to every campaign run (run-file attributes, carried into the WEFD table
-as ``bounds_broken``), and benchmarks/run_file_bounds.py to a finished run file. A run that
+as ``bounds_broken``), and studies/run_file_bounds.py to a finished run file. A run that
 breaks a bound still gives its numbers, but never silently: the broken bounds are named.
 
 The measures (``run_bounds``): the particle count, particles outside the tank, the drift of the

@@ -120,7 +120,7 @@ class SPHSettings:
     shear 2u/dr of its mirror ghost, so nu_T ~ (Cs R)^2 2u/dr and the wall stress rho nu_T 2u/dr ~
     2 rho (Cs R/dr)^2 u^2 (f_vD = 0.8-0.9 at y+ = 40-60): a drag that does not fall with dr, where
     the physical boundary layer (sqrt(2 nu/sigma1) = 0.6 mm) is unresolved at any campaign N
-    (benchmarks/mode_damping.py: mode 1's damping at a = 0.1 m is 0.019 at N = 10 and 20 with LES,
+    (studies/mode_damping.py: mode 1's damping at a = 0.1 m is 0.019 at N = 10 and 20 with LES,
     0.013 and 0.011 with "free_slip", 0.005 and 0.009 without LES). "free_slip" computes |D| from the free-slip ghosts instead; the viscous term
     keeps the no-slip wall either way.
     filter_length_ratio: LES filter length l in kernel supports R.
