@@ -52,18 +52,27 @@ def test_mode_truncation_of_the_default_is_converged_at_the_wall():
     assert abs(a[1] / b[1] - 1) < 2e-3 and abs(a[0] / b[0] - 1) < 5e-3
 
 
-def test_small_amplitude_within_two_percent_of_linear_at_eta5():
+def test_small_amplitude_close_to_linear_at_eta5():
     """A/L = 0.001, T = 1.5 T1 (issue 2 test): the modal WEFD at eta5 (damped, after the transient)
-    lies within 2% of the converged steady linear eta_max, and the undamped series from rest within
-    2% of the linear series from rest."""
+    against the converged steady linear eta_max, and the undamped series from rest against the
+    linear series from rest. Measured -0.13 % and 0.83 % (of the largest linear eta5); tolerances
+    0.3 % and 1.2 % (margins 2.3x and 1.4x). What is left is the nonlinearity: at A/L = 0.0005 both
+    halve (-0.077 %, 0.41 %), and the undamped one is checked to do so."""
     scene = Scene.from_ratios(0.001, 1.5)
     damped = integrate(scene, ModalSettings(damping=0.02), 150)
     window = damped.time >= 100 * scene.sway.period
     steady = linear_eta_max(1.0, 0.35, 9.81, 0.001, [scene.sway.period], [0.05], 0.02)[0, 0]
-    assert damped.eta[1, window].max() == pytest.approx(steady, rel=0.02)
-    undamped = integrate(scene, ModalSettings(damping=0.0), 30)
-    lin = linear_series(scene, undamped.time, damping=0.0, start="rest")
-    assert np.abs(undamped.eta[1] - lin[1]).max() < 0.02 * np.abs(lin[1]).max()
+    assert damped.eta[1, window].max() == pytest.approx(steady, rel=0.003)
+
+    def undamped_deviation(amplitude):
+        s = Scene.from_ratios(amplitude, 1.5)
+        run = integrate(s, ModalSettings(damping=0.0), 30)
+        lin = linear_series(s, run.time, damping=0.0, start="rest")
+        return np.abs(run.eta[1] - lin[1]).max() / np.abs(lin[1]).max()
+
+    full, half = undamped_deviation(0.001), undamped_deviation(0.0005)
+    assert full < 0.012
+    assert full / half == pytest.approx(2.0, rel=0.1)  # measured 2.04: it scales with A, a nonlinearity
 
 
 def test_ode_steady_state_agrees_with_secular_equation_off_resonance():
@@ -152,7 +161,15 @@ def test_form_spread_reproduces_the_theory_note():
     rel = np.abs(wefd["explicit"][: len(off), walls] / wefd["implicit"][: len(off), walls] - 1)
     assert rel.max() < 0.012
     peak = {f: near[np.argmax(wefd[f][len(off):, 1])] for f in wefd}
-    assert peak["implicit"] == 0.98 and peak["explicit"] > 1.0
+    assert peak["implicit"] == 0.98
+    # the explicit peak is sharp on the right side of T1 (the hardening branch ends in a jump): on the
+    # 0.01 grid it falls at 1.01 (eta5 0.512 against 0.480 at 1.02); on a 0.0025 grid at 1.0175
+    # (0.558, then 0.480 at 1.02 and 0.327 at 1.0225): the note's 1.02, asserted within one step
+    assert peak["explicit"] in (1.01, 1.02)
+    fine = np.round(np.arange(1.0, 1.03001, 0.0025), 4)
+    explicit = integrate_many([Scene.from_ratios(0.01, r) for r in fine],
+                              ModalSettings(damping=0.01, form="explicit", n_modes=15), 100)
+    assert abs(fine[np.argmax([_wefd(r)[1] for r in explicit])] - 1.02) <= 0.0025 + 1e-9
 
 
 def test_doubling_frequency_example_of_the_theory_note():
