@@ -24,8 +24,19 @@ from campaign.figures.summary import rule_wall_times
 REPO = Path(__file__).resolve().parents[1]
 
 
+def _fail(message: str) -> None:
+    print(f"workflow_cost.py: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def report(folder: Path) -> None:
+    """Print the per-rule table of the campaign in ``folder``; exit 2 naming it when it holds no campaign."""
+    if not (folder / "benchmarks").is_dir():
+        _fail(f"{folder} does not exist" if not folder.exists()
+              else f"{folder} has no benchmarks/ folder (not a campaign's results folder?)")
     times = rule_wall_times(folder / "benchmarks")
+    if not times:
+        _fail(f"{folder}/benchmarks holds no benchmark files (no job has run)")
     print(f"{'rule':<16}{'jobs':>6}{'total s':>10}{'mean s':>9}{'max s':>9}")
     for rule, values in sorted(times.items()):
         print(f"{rule:<16}{len(values):>6}{sum(values):>10.1f}{sum(values) / len(values):>9.2f}{max(values):>9.2f}")
@@ -43,6 +54,8 @@ def main() -> int:
             parser.error("give a results folder or --run CONFIG.yaml")
         report(args.folder)
         return 0
+    if not args.run.is_file():
+        parser.error(f"--run {args.run}: no such file")
     name = yaml.safe_load(args.run.read_text())["name"]
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
