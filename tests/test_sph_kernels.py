@@ -10,6 +10,7 @@ import pytest
 from scipy.integrate import quad
 
 from campaign.sph.kernels import LINE_KERNEL_TABLE, grad_factor, kernel_dwdr, kernel_w, line_kernel
+from campaign.sph.terms.continuity import diffusion_molteni_pair
 from campaign.sph.terms.momentum import VISCOUS_K, viscous_pair
 
 
@@ -54,11 +55,14 @@ def test_lattice_moments(ratio, sum_w, m_diag, n_nb):
 
 
 def test_brookshaw_laplacian_of_x_squared():
+    """The solver's pair function (terms.continuity.diffusion_molteni_pair: -2 (f_j - f_i) F V_j, the
+    Brookshaw form) summed over the lattice for f = x^2 at the origin: lap f = 2 sum_j d_x^2 (-F) dr^2
+    = 1.998 (exact 2; sph-method.md 12.1's independent numpy value)."""
     d, r, h = lattice_neighbours(2.0)
-    f = np.array([grad_factor(x, h) for x in r])
-    # 2 sum (f_j - f_i) (d.grad W)/r^2 with f = x^2 at the origin, d.grad W / r^2 = -F
-    lap = np.sum(2 * d[:, 0] ** 2 * (-f))
+    lap = sum(diffusion_molteni_pair(0.0, d[k, 0] ** 2, grad_factor(r[k], h), 1.0) for k in range(d.shape[0]))
     assert lap == pytest.approx(1.998, abs=1e-3)
+    # the same sum written out here, so a pair function that changed its form would differ
+    assert lap == pytest.approx(np.sum(2 * d[:, 0] ** 2 * -np.array([grad_factor(x, h) for x in r])), rel=1e-12)
 
 
 @pytest.mark.parametrize("field, component, expected", [("y2", 0, 1.92), ("x2", 0, 6.08)])
