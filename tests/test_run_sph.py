@@ -154,22 +154,48 @@ def whole_run(tmp_path_factory):
     return whole
 
 
+GATED_RUN = """
+import os, sys, time
+from pathlib import Path
+import campaign.runner.sph as sph
+from campaign.cli import main
+
+gate, after = Path(os.environ["CAMPAIGN_TEST_GATE"]), float(os.environ["CAMPAIGN_TEST_AFTER"])
+write = sph._Driver.checkpoint
+
+def checkpoint(self, sim):
+    write(self, sim)
+    if sim.time >= after and not gate.exists():
+        gate.touch()  # the checkpoint at >= after is on disk: hold until signalled
+        deadline = time.monotonic() + 240
+        while not sph.STOP.is_set() and time.monotonic() < deadline:
+            time.sleep(0.01)
+
+sph._Driver.checkpoint = checkpoint
+sys.exit(main(sys.argv[1:]))
+"""
+"""``campaign run`` whose first checkpoint at t >= CAMPAIGN_TEST_AFTER holds the run (after the file
+is written) until a signal arrives, so a signal sent once CAMPAIGN_TEST_GATE exists always finds
+the run unfinished, with that checkpoint on disk: no race between the run and the test's clock."""
+
+
 def _start_and_stop(out, stop_signal, after_time):
-    """Start ``campaign run RESUMABLE`` in a subprocess; send ``stop_signal`` once its checkpoint
-    reaches ``after_time`` s; return the exit status."""
-    ckpt = out.with_name(out.name + ".ckpt")
-    proc = subprocess.Popen([sys.executable, "-m", "campaign", *RESUMABLE, "--out", str(out)],
+    """Start ``campaign run RESUMABLE`` in a subprocess; send ``stop_signal`` once it holds after
+    writing its first checkpoint at t >= ``after_time`` s; return the exit status."""
+    gate = out.with_name(out.name + ".gate")
+    env = {**os.environ, "CAMPAIGN_TEST_GATE": str(gate), "CAMPAIGN_TEST_AFTER": repr(after_time)}
+    proc = subprocess.Popen([sys.executable, "-c", GATED_RUN, *RESUMABLE, "--out", str(out)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 240
     try:
-        while time.monotonic() < deadline and proc.poll() is None:
-            if ckpt.exists() and read_checkpoint(ckpt).info["time"] >= after_time:
-                break
+        while time.monotonic() < deadline and proc.poll() is None and not gate.exists():
             time.sleep(0.01)
+        assert gate.exists(), "the run never reached its checkpoint at t >= after_time"
     finally:
         if proc.poll() is None:
             os.kill(proc.pid, stop_signal)
         proc.wait(timeout=60)
+    gate.unlink()
     return proc.returncode
 
 
