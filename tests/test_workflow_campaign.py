@@ -19,6 +19,7 @@ from campaign.errors import CampaignError
 from campaign.io import read_run, read_wefd
 from campaign.sweep import SweepBusy, SweepOptions, campaign_processes, run_sweep, sweep_lock
 from campaign.theory.linear import linear_eta_max
+from campaign.theory.validity import DEFAULT_LIMITS, resonance_ratios
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
@@ -61,7 +62,7 @@ def test_wefd_table_of_the_test_campaign(finished):
         point = table.sel(amplitude=ds.attrs["amplitude"], period_ratio=ds.attrs["period_ratio"], method="nearest")
         np.testing.assert_allclose(point["eta_max_mean"].values, stats.eta_max_mean, rtol=1e-12)
         np.testing.assert_allclose(point["eta_max_std"].values, stats.eta_max_std, rtol=1e-9, atol=1e-15)
-    # physics: damped steady states away from resonance; eta5 against the damped linear steady state
+    # physics: damped steady states; eta5 against the damped linear steady state
     xi = CONFIG["regions"][0]["numerics"]["damping"]
     excess = {}
     for a in (0.01, 0.03):
@@ -72,10 +73,18 @@ def test_wefd_table_of_the_test_campaign(finished):
             assert float(point["eta_max_mean"].sel(probe="eta95")) == pytest.approx(eta5, rel=0.01)  # wall symmetry
             linear = linear_eta_max(1.0, 0.35, 9.81, a, [r * _t1()], [0.05], damping=xi)[0, 0]
             excess[a, r] = eta5 / linear - 1.0
-    # weakly nonlinear at A/L = 0.01 (docs/theory.md 6: crests up to ~6 % above linear off resonance);
-    # the nonlinear excess (mode-2 set-up, relative size ~ A) grows clearly at A/L = 0.03
-    assert all(abs(excess[0.01, r]) < 0.08 for r in (0.8, 1.3))
-    assert all(excess[0.03, r] > excess[0.01, r] + 0.03 for r in (0.8, 1.3))
+    # T/T1 = 0.8 lies outside every resonance band of the validity flags (T3, 2 T2, 3 T3: the nearest,
+    # 2 T2 = 1.281, is 37 % away); 1.3 lies inside the 2 T2 band (1.5 % from it, the band is 2 %)
+    resonances = resonance_ratios(1.0, 0.35, 9.81)
+    band = DEFAULT_LIMITS.resonance_tolerance
+    assert all(abs(0.8 - ratio) > 5 * band * ratio for ratio in resonances.values())
+    assert abs(1.3 - resonances["2T2"]) <= band * resonances["2T2"]
+    # off resonance at A/L = 0.01 the modal crest exceeds linear, one-sided (theory.md 6: 5-6 % at
+    # T/T1 = 0.66-0.74, more nearer T1): measured +6.7 % at 0.8; asserted 5 ... 8.5 %
+    assert 0.05 < excess[0.01, 0.8] < 0.085
+    # the nonlinear excess (mode-2 set-up, relative size ~ A) grows with A: measured +11.0 points
+    # (0.8) and +12.3 points (1.3, where the excess at A/L = 0.01 is -0.2 %) from 0.01 to 0.03
+    assert all(excess[0.03, r] > excess[0.01, r] + 0.07 for r in (0.8, 1.3))
 
 
 def test_a_failed_run_is_marked_and_listed_without_stopping_the_campaign(finished):
@@ -136,6 +145,24 @@ def _with_sph(tmp_path: Path) -> Path:
     return path
 
 
+PROC = pytest.mark.skipif(not Path("/proc/self").exists(),
+                          reason="campaign_processes reads /proc (Linux only): elsewhere it finds no process")
+
+SLEEPER = "import os, pathlib, time; pathlib.Path(os.environ['READY']).touch(); time.sleep(60)"
+"""A process that touches $READY once it runs (its command line and working directory set) and sleeps."""
+
+
+def _sleeper(args, cwd, ready):
+    """Start ``python -c SLEEPER *args`` in ``cwd`` and wait until it has touched ``ready``."""
+    proc = subprocess.Popen([sys.executable, "-c", SLEEPER, *args], cwd=cwd, env={**os.environ, "READY": str(ready)})
+    deadline = time.monotonic() + 60
+    while not ready.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert ready.exists(), "the sleeper did not start"
+    return proc
+
+
+@PROC
 @pytest.mark.slow
 def test_kill_and_resume_gives_the_same_tables(tmp_path):
     configfile = _with_sph(tmp_path)
@@ -172,6 +199,7 @@ def test_kill_and_resume_gives_the_same_tables(tmp_path):
             np.testing.assert_array_equal(a[name].values, b[name].values)
 
 
+@PROC
 def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):
     options = SweepOptions(snakefile=REPO / "Snakefile", configfile=REPO / "config" / "test.yaml", directory=tmp_path)
     # another sweep holds the lock
@@ -179,10 +207,10 @@ def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):
         with pytest.raises(SweepBusy, match="another campaign sweep is running"):
             run_sweep(options)
     # a Snakemake process (killed wrapper, live workflow) still works in the directory
-    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)", "snakemake", "--cores", "2"],
-                            cwd=tmp_path)
+    ready = tmp_path.parent / f"{tmp_path.name}-ready"  # outside the campaign directory
+    ready.mkdir()
+    live = _sleeper(["snakemake", "--cores", "2"], tmp_path, ready / "live")
     try:
-        time.sleep(0.2)
         assert [pid for pid, _ in campaign_processes(tmp_path)] == [live.pid]
         with pytest.raises(SweepBusy, match=f"still running \\(pid {live.pid}"):
             run_sweep(options)
@@ -190,11 +218,10 @@ def test_sweep_refuses_while_the_campaign_is_alive(tmp_path):
         live.kill()
         live.wait()
     # an orphaned `campaign run` job still writing into the campaign counts; other runs started there do not
-    sleeper = [sys.executable, "-c", "import time; time.sleep(60)", "campaign", "run", "--model", "modal", "--out"]
-    orphan = subprocess.Popen(sleeper + ["results/test/runs/modal/x.nc"], cwd=tmp_path)
-    other = subprocess.Popen(sleeper + [str(tmp_path.parent / "elsewhere.nc")], cwd=tmp_path)
+    sleeper = ["campaign", "run", "--model", "modal", "--out"]
+    orphan = _sleeper(sleeper + ["results/test/runs/modal/x.nc"], tmp_path, ready / "orphan")
+    other = _sleeper(sleeper + [str(tmp_path.parent / "elsewhere.nc")], tmp_path, ready / "other")
     try:
-        time.sleep(0.2)
         assert [pid for pid, _ in campaign_processes(tmp_path)] == [orphan.pid]
     finally:
         for proc in (orphan, other):
