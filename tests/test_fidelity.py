@@ -19,19 +19,25 @@ from campaign.theory.coefficients import modal_coefficients, second_mode_coeffic
 from campaign.theory.validity import resonance_ratios
 
 RES = {"T1": 1.0, **resonance_ratios(1.0, 0.35, 9.81)}
-RNG = np.random.default_rng(7)
+SEED = 7
+
+
+@pytest.fixture
+def rng():
+    """A fresh generator per test (seed 7): a test's inputs do not depend on which tests ran before."""
+    return np.random.default_rng(SEED)
 
 
 def _far_from_resonances(ratio: float, margin: float) -> bool:
     return all(abs(ratio - r) / r > margin for r in RES.values())
 
 
-def _random_ratios(n, lo=0.5, hi=1.6):
-    return RNG.uniform(lo, hi, n)
+def _random_ratios(rng, n, lo=0.5, hi=1.6):
+    return rng.uniform(lo, hi, n)
 
 
-def test_tiny_amplitude_far_from_resonance_is_linear():
-    ratios = [r for r in _random_ratios(60) if _far_from_resonances(r, 0.08)]
+def test_tiny_amplitude_far_from_resonance_is_linear(rng):
+    ratios = [r for r in _random_ratios(rng, 60) if _far_from_resonances(r, 0.08)]
     assert len(ratios) > 20
     for ratio in ratios:
         for amplitude in (1e-4, 3e-4):
@@ -59,9 +65,9 @@ def test_near_2T2_is_not_duffing(amplitude, offset):
     assert "duffing" not in c.alternatives
 
 
-def test_choice_is_the_cheapest_valid_level_and_reasons_carry_values():
+def test_choice_is_the_cheapest_valid_level_and_reasons_carry_values(rng):
     for amplitude in (0.001, 0.003, 0.01, 0.03):
-        for ratio in _random_ratios(12):
+        for ratio in _random_ratios(rng, 12):
             c = choose(Scene.from_ratios(amplitude, ratio))
             order = LEVEL_NAMES.index(c.level)
             for name in LEVEL_NAMES[:order]:
@@ -79,8 +85,8 @@ def test_choice_is_the_cheapest_valid_level_and_reasons_carry_values():
             assert record["level"] == c.level and len(record["reasons"]) == len(c.reasons)
 
 
-def test_linear_validity_shrinks_with_amplitude():
-    for ratio in _random_ratios(20):
+def test_linear_validity_shrinks_with_amplitude(rng):
+    for ratio in _random_ratios(rng, 20):
         held = [all(k.held for k in level_criteria("linear", scene_measures(Scene.from_ratios(a, ratio))))
                 for a in (1e-4, 1e-3, 3e-3, 1e-2, 3e-2)]
         assert held == sorted(held, reverse=True), (ratio, held)
@@ -118,12 +124,12 @@ def test_chosen_theory_is_within_the_tolerance_of_the_modal_odes():
             assert abs(theory / ode - 1) < DEFAULT_THRESHOLDS.wefd_tolerance, (c.summary, theory, ode)
 
 
-def test_second_order_estimate_bounds_the_linear_error_against_the_odes():
+def test_second_order_estimate_bounds_the_linear_error_against_the_odes(rng):
     """The linear criterion's value bounds |linear / ODE - 1| at every probe away from nodes."""
     from campaign.analysis.wefd import maxima_statistics
     from campaign.theory.modal import ModalSettings, integrate_many
 
-    ratios = [r for r in RNG.uniform(0.62, 1.5, 40) if _far_from_resonances(r, 0.06)][:5]
+    ratios = [r for r in rng.uniform(0.62, 1.5, 40) if _far_from_resonances(r, 0.06)][:5]
     points = [(a, r) for a in (0.003, 0.01) for r in ratios]
     scenes = [Scene.from_ratios(a, r) for a, r in points]
     results = integrate_many(scenes, ModalSettings(damping=DEFAULT_THRESHOLDS.damping), 300, 50)
