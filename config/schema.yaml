@@ -57,10 +57,9 @@ properties:
     minimum: 100
     default: 1000
   runtime:
-    description: wall-time request per run job (minutes; used by cluster executors)
+    description: "wall-time request per run job (minutes; used by cluster executors); default: for SPH runs the run's cost estimate (campaign run --dry-run) x 1.5 + 10, otherwise 60"
     type: integer
     minimum: 1
-    default: 60
   checkpoint_wall:
     description: wall-clock seconds between the checkpoints of a run (campaign run --checkpoint-wall)
     type: integer

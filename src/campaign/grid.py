@@ -39,6 +39,7 @@ __all__ = [
     "numerics_digest",
     "expand_runs",
     "theory_amplitudes",
+    "default_runtime_minutes",
     "check_window",
 ]
 
@@ -112,6 +113,8 @@ class RunSpec:
     period: float = 0.0
     fidelity: str = "fixed"
     ceiling: str = ""
+    config: Any = field(default=None, compare=False, repr=False)
+    """The resolved ``campaign.config.RunConfig`` of the run (what ``campaign run`` will build)."""
 
     @property
     def run_id(self) -> str:
@@ -184,7 +187,7 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
             yield RunSpec(
                 region=region["name"], model=run.model, amplitude=amplitude, period_ratio=ratio,
                 options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
-                fidelity=fidelity, ceiling=model if fidelity == "auto" else "",
+                fidelity=fidelity, ceiling=model if fidelity == "auto" else "", config=run,
             )
 
 
@@ -204,6 +207,28 @@ def expand_runs(config: Mapping[str, Any]) -> list[RunSpec]:
     for index, region in enumerate(config["regions"]):
         specs.extend(_region_specs(index, region, config))
     return specs
+
+
+RUNTIME_MARGIN = 1.5
+"""Factor on an SPH run's estimated wall time in its default ``runtime`` request (the estimate's
+error on a shared machine, docs/accuracy.md), plus ``RUNTIME_SLACK_MINUTES`` for start-up."""
+RUNTIME_SLACK_MINUTES = 10
+NON_SPH_RUNTIME_MINUTES = 60
+"""Default ``runtime`` of a theory run (seconds of work; the request only matters on a cluster)."""
+
+
+def default_runtime_minutes(spec: RunSpec, threads: int) -> int:
+    """The ``runtime`` (minutes) a run job requests when its campaign file sets none.
+
+    SPH: the estimate of ``campaign.runner.cost`` (calibrated on this machine, cached) times
+    RUNTIME_MARGIN plus RUNTIME_SLACK_MINUTES; other models NON_SPH_RUNTIME_MINUTES.
+    """
+    if spec.model != "sph" or spec.config is None:
+        return NON_SPH_RUNTIME_MINUTES
+    from campaign.runner.cost import estimate_sph_cost, throughput_for
+
+    cost = estimate_sph_cost(spec.config, throughput_for(spec.config, threads))
+    return int(math.ceil(RUNTIME_MARGIN * cost.wall_seconds / 60.0)) + RUNTIME_SLACK_MINUTES
 
 
 def theory_amplitudes(config: Mapping[str, Any]) -> list[str]:

@@ -10,6 +10,7 @@
 
 import yaml
 
+from campaign.grid import default_runtime_minutes
 from campaign.io import write_atomic
 
 
@@ -42,6 +43,15 @@ def run_resource(name):
     return value
 
 
+def run_runtime(wildcards):
+    """Minutes: the region's or the campaign's runtime, else (SPH) the run's cost estimate with a margin."""
+    spec = RUNS[wildcards.run_id]
+    explicit = REGIONS[spec.region].get("runtime", config.get("runtime"))
+    if explicit is not None:
+        return explicit
+    return default_runtime_minutes(spec, run_resource("threads")(wildcards))
+
+
 onstart:
     # Content-named numerics files: written once, never changed, so they never re-trigger runs.
     for spec in SPECS:
@@ -64,7 +74,7 @@ rule run:
     threads: run_resource("threads")
     resources:
         mem_mb=run_resource("mem_mb"),
-        runtime=run_resource("runtime"),
+        runtime=run_runtime,
         checkpoint_wall=config["checkpoint_wall"],
     shell:
         "rc=0; campaign run {params.args} --threads {threads} --checkpoint-wall {resources.checkpoint_wall} "

@@ -135,8 +135,11 @@ def main(args: argparse.Namespace) -> int:
         except InputError as exc:
             raise InputError("--" + exc.field.replace("stop.", "stop-").replace("_periods", "-periods")
                              .replace("window-periods", "window"), exc.value, exc.allowed) from None
+    estimate = {}
+    if config.model == "sph":
+        estimate = _sph_estimate(config, controls.threads, quiet=args.quiet and not args.dry_run)
     if args.dry_run:
-        print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint(), **fidelity_attrs},
+        print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint(), **fidelity_attrs, **estimate},
                              sort_keys=False), end="")
         return 0
     reporter = ProgressReporter(quiet=args.quiet)
@@ -150,8 +153,8 @@ def main(args: argparse.Namespace) -> int:
     previous = {sig: signal.signal(sig, _stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         with reporter.redirect_logging():
-            outcome = run_scene(config, args.out, controls, progress=reporter, extra_attrs=fidelity_attrs,
-                                stopping=stopping)
+            outcome = run_scene(config, args.out, controls, progress=reporter,
+                                extra_attrs={**fidelity_attrs, **estimate}, stopping=stopping)
     except RunInterrupted as exc:
         reporter.close()
         print(f"campaign run: interrupted: {exc}", file=sys.stderr)
@@ -162,6 +165,22 @@ def main(args: argparse.Namespace) -> int:
             signal.signal(sig, handler)
         STOP.clear()
     if not args.quiet:
+        predicted = f" (estimated {estimate['estimated_wall_time']:.0f} s)" if estimate else ""
         print(f"{outcome.path}: {config.model} run, status {outcome.status}, {outcome.steps} steps, "
-              f"{outcome.wall_time:.1f} s wall")
+              f"{outcome.wall_time:.1f} s wall{predicted}")
     return 0 if outcome.ok else EXIT_MODEL_FAILED
+
+
+def _sph_estimate(config, threads: int | None, quiet: bool) -> dict:
+    """Print the SPH run's estimated wall time (campaign.runner.cost) and return its run-file attributes."""
+    import numba
+
+    from campaign.runner import apply_threads
+    from campaign.runner.cost import estimate_sph_cost, throughput_for
+
+    apply_threads(threads)
+    used = numba.get_num_threads()
+    cost = estimate_sph_cost(config, throughput_for(config, used))
+    if not quiet:
+        print(f"campaign run: {cost.summary(config.settings.resolution, used)}", file=sys.stderr)
+    return cost.attrs()
