@@ -52,7 +52,7 @@ def test_mode_truncation_of_the_default_is_converged_at_the_wall():
     assert abs(a[1] / b[1] - 1) < 2e-3 and abs(a[0] / b[0] - 1) < 5e-3
 
 
-def test_small_amplitude_close_to_linear_at_eta5():
+def test_small_amplitude_within_two_percent_of_linear_at_eta5():
     """A/L = 0.001, T = 1.5 T1 (issue 2 test): the modal WEFD at eta5 (damped, after the transient)
     against the converged steady linear eta_max, and the undamped series from rest against the
     linear series from rest. Measured -0.13 % and 0.83 % (of the largest linear eta5); tolerances
