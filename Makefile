@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: campaign readme-figure test test-all bench lint clean-venv docs-figures
+.PHONY: campaign readme-figure test test-all bench lint clean-venv docs docs-figures
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -39,6 +39,11 @@ test-all: $(STAMP)
 ## benchmark scripts: they print figures, they assert nothing
 bench: $(STAMP)
 	for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
+
+## the generated parts of the docs: the campaign file reference (docs/workflow.md, from
+## config/schema.yaml) and the study pages' figures and tables (from docs/studies/*.csv)
+docs: docs-figures $(STAMP)
+	$(BIN)/python -m campaign.config.schema_doc config/schema.yaml docs/workflow.md
 
 ## the docs pages' figures (docs/figures/*.png) and tables from the study tables docs/studies/*.csv
 docs-figures: $(STAMP)

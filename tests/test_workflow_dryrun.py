@@ -16,7 +16,7 @@ def _snakemake(directory: Path, configfile: Path, *args: str) -> subprocess.Comp
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
 
 
-@pytest.mark.parametrize("name", ["config", "test", "paper", "example"])
+@pytest.mark.parametrize("name", ["config", "test", "paper", "example", "stability"])
 def test_dry_run_of_every_shipped_config(tmp_path, name):
     config = yaml.safe_load((REPO / "config" / f"{name}.yaml").read_text())
     result = _snakemake(tmp_path, REPO / "config" / f"{name}.yaml", "-n")
