@@ -145,6 +145,7 @@ def test_a_campaign_runs_folder_is_searched_by_model(campaign, tmp_path):
             ds = build_run_dataset(Scene.from_ratios(0.01, r), model, *_series(1, j, Scene.from_ratios(0.01, r)))
             write_netcdf(ds, runs / model / f"A0.01-T{r}.nc")
     (runs / "sph" / "A0.01-T0.6.snap.nc").write_bytes(b"a particle snapshot, not a run file")
+    xr.Dataset({"eta_max_mean": ("period_ratio", [0.1])}).to_netcdf(runs / "wefd.nc")  # a table beside the runs
     with pytest.raises(RunFileError, match=r"runs of modal and sph: reduce one model at a time \(--model modal\)"):
         reduce_campaign([runs], transient_periods=TRANSIENT)
     for model in ("modal", "sph"):

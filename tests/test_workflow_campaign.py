@@ -17,6 +17,7 @@ import yaml
 from campaign.analysis.wefd import maxima_statistics
 from campaign.errors import CampaignError
 from campaign.io import read_run, read_wefd
+from campaign.io.ownership import OWNER_FILE
 from campaign.sweep import SweepBusy, SweepOptions, campaign_processes, run_sweep, sweep_lock
 from campaign.theory.linear import linear_eta_max
 from campaign.theory.validity import DEFAULT_LIMITS, resonance_ratios
@@ -109,16 +110,26 @@ def test_report_and_figures_exist(finished):
 
 
 def test_rerun_recomputes_nothing_and_extension_runs_only_new_points(finished, tmp_path):
+    """Rerunning the same campaign file finds nothing to do; extending its grid (the user edits the
+    file that owns results/test/) runs only the new points. A copy under another path is another
+    campaign and may not write there (tests/test_workflow_configfile.py)."""
     dry = subprocess.run(_sweep_command(finished, "--dry-run"), capture_output=True, text=True, timeout=300)
     assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr
-    extended = yaml.safe_load((REPO / "config" / "test.yaml").read_text())
+    owner = REPO / "config" / "test.yaml"
+    extended = yaml.safe_load(owner.read_text())
     extended["regions"][0]["period_ratio"] = [0.8, 1.1, 1.3]
-    path = tmp_path / "extended.yaml"
-    path.write_text(yaml.safe_dump(extended))
-    dry = subprocess.run(_sweep_command(finished, "--dry-run", configfile=path), capture_output=True, text=True,
-                         timeout=300)
+    edited = tmp_path / "test.yaml"
+    edited.write_text(yaml.safe_dump(extended))
+    record = finished / "results" / "test" / OWNER_FILE
+    original = record.read_text()
+    record.write_text(json.dumps({"configfiles": [str(edited.resolve())]}))  # as if the owner's file were edited
+    try:
+        dry = subprocess.run(_sweep_command(finished, "--dry-run", configfile=edited), capture_output=True,
+                             text=True, timeout=300)
+    finally:
+        record.write_text(original)
     out = dry.stdout + dry.stderr
-    assert dry.returncode == 0
+    assert dry.returncode == 0, out[-3000:]
     jobs = {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
             if len(line.split()) == 2 and line.split()[1].isdigit()}
     assert jobs["run"] == 2  # the two new points (A/L = 0.01, 0.03 at T/T1 = 1.1), nothing else

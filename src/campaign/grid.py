@@ -24,13 +24,14 @@ Paths are relative to the campaign's results folder, ``results/<name>/``.
 from __future__ import annotations
 
 import hashlib
+import logging
 import json
 import math
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping
 
 from campaign.config import build_run_config
-from campaign.errors import InputError
+from campaign.errors import CampaignError, InputError
 
 __all__ = [
     "RunSpec",
@@ -42,6 +43,8 @@ __all__ = [
     "default_runtime_minutes",
     "check_window",
 ]
+
+log = logging.getLogger(__name__)
 
 _ID_DIGITS = 10
 """Hex digits of the fingerprint kept in a run id (40 bits: collisions are out of reach)."""
@@ -227,7 +230,11 @@ def default_runtime_minutes(spec: RunSpec, threads: int) -> int:
         return NON_SPH_RUNTIME_MINUTES
     from campaign.runner.cost import estimate_sph_cost, throughput_for
 
-    cost = estimate_sph_cost(spec.config, throughput_for(spec.config, threads))
+    try:
+        cost = estimate_sph_cost(spec.config, throughput_for(spec.config, threads))
+    except CampaignError as exc:  # the settings fail at the calibration's N: the run will fail and say why
+        log.warning("%s: no cost estimate (%s); runtime %d min", spec.run_id, exc, NON_SPH_RUNTIME_MINUTES)
+        return NON_SPH_RUNTIME_MINUTES
     return int(math.ceil(RUNTIME_MARGIN * cost.wall_seconds / 60.0)) + RUNTIME_SLACK_MINUTES
 
 

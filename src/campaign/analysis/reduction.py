@@ -79,27 +79,32 @@ def collect_run_files(paths: Iterable[str | Path], model: str | None = None) -> 
     """Run files named by ``paths``, of ``model`` only when it is given.
 
     A file counts as given; a folder stands for every run file below it, at any depth (a
-    campaign's ``runs/`` holds ``runs/<model>/*.nc``), particle snapshots (``*.snap.nc``) left out.
-    Each file's header is read here, so a missing file, a file that is not netCDF or a netCDF file
-    that is not a run file stops with one line naming it before any reduction starts.
+    campaign's ``runs/`` holds ``runs/<model>/*.nc``): particle snapshots (``*.snap.nc``) and other
+    netCDF products there (a WEFD table written beside the runs) are left out. Each file's header
+    is read here, so a missing file, a file that is not netCDF anywhere, or a netCDF file given by
+    name that is not a run file stops with one line naming it before any reduction starts.
     """
-    candidates: list[Path] = []
+    found: list[tuple[Path, str]] = []
     for p in map(Path, paths):
         if p.is_dir():
-            candidates.extend(f for f in sorted(p.rglob("*.nc")) if not f.name.endswith(".snap.nc"))
+            for f in sorted(p.rglob("*.nc")):
+                if not f.name.endswith(".snap.nc") and (kind := run_file_model(f)) is not None:
+                    found.append((f, kind))
         elif p.is_file():
-            candidates.append(p)
+            kind = run_file_model(p)
+            if kind is None:
+                raise RunFileError(f"{p} is netCDF but not a run file: it has no 'model' attribute")
+            found.append((p, kind))
         else:
             raise InputError("RUN", str(p), "no such file or folder")
-    if not candidates:
+    if not found:
         raise InputError("RUN", [str(p) for p in paths], "no run files (*.nc) found")
-    models = {f: run_file_model(f) for f in candidates}
     if model is None:
-        return candidates
-    files = [f for f in candidates if models[f] == model]
+        return [f for f, _ in found]
+    files = [f for f, kind in found if kind == model]
     if not files:
-        found = ", ".join(sorted(set(models.values())))
-        raise InputError("--model", model, f"no run file of this model among {len(candidates)} (they hold: {found})")
+        held = ", ".join(sorted({kind for _, kind in found}))
+        raise InputError("--model", model, f"no run file of this model among {len(found)} (they hold: {held})")
     return files
 
 

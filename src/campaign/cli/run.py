@@ -17,7 +17,7 @@ import yaml
 
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX, PERIODS_MAX
-from campaign.errors import InputError
+from campaign.errors import CampaignError, InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
 from campaign.cli import COMMANDS
 from campaign.cli.options import number_list
@@ -180,7 +180,12 @@ def _sph_estimate(config, threads: int | None, quiet: bool) -> dict:
 
     apply_threads(threads)
     used = numba.get_num_threads()
-    cost = estimate_sph_cost(config, throughput_for(config, used))
+    try:
+        cost = estimate_sph_cost(config, throughput_for(config, used))
+    except CampaignError as exc:  # the settings fail at the calibration's N too: the run will say why
+        if not quiet:
+            print(f"campaign run: no cost estimate: the calibration run stopped ({exc})", file=sys.stderr)
+        return {}
     if not quiet:
         print(f"campaign run: {cost.summary(config.settings.resolution, used)}", file=sys.stderr)
     return cost.attrs()

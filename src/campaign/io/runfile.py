@@ -260,11 +260,12 @@ def load_netcdf(path: Path, kind: str) -> xr.Dataset:
         raise RunFileError(f"{kind} {path} cannot be read as netCDF: {exc}") from exc
 
 
-def run_file_model(path: str | Path) -> str:
-    """The ``model`` attribute of the run file at ``path``, reading its header only.
+def run_file_model(path: str | Path) -> str | None:
+    """The ``model`` attribute of the netCDF file at ``path`` (its header only), or None for a netCDF
+    file without one (another product, such as a WEFD or theory table: not a run file).
 
-    Raises RunFileError naming the file when it does not exist, is not netCDF (a text file, a
-    truncated download) or is a netCDF file without a ``model`` attribute (not a run file).
+    Raises RunFileError naming the file when it does not exist or is not netCDF (a text file, a
+    truncated write).
     """
     import netCDF4
 
@@ -276,9 +277,7 @@ def run_file_model(path: str | Path) -> str:
             model = nc.getncattr("model") if "model" in nc.ncattrs() else None
     except OSError as exc:
         raise RunFileError(f"{path} is not a netCDF run file ({exc.strerror or exc})") from None
-    if model is None:
-        raise RunFileError(f"{path} is netCDF but not a run file: it has no 'model' attribute")
-    return str(model)
+    return None if model is None else str(model)
 
 
 def read_run(path: str | Path) -> xr.Dataset:
