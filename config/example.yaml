@@ -21,6 +21,10 @@ regions:
     resolution: 10       # N = h/dr: coarse and cheap (docs/accuracy.md: what N costs and how accurate it is)
     periods: 20
     transient_periods: 10
+    numerics:            # the terms this scene needs (docs/fidelity.md: below a wave slope of 0.1 LES only
+      les: false         # damps the wave and shifting gains energy); config/numerics/sph.yaml lists every key
+      van_driest: false
+      shifting: none
 theory:
   models: [linear, duffing]
   period_ratio: "0.7:1.6:0.005"
