@@ -153,7 +153,7 @@ EXPECTED = {
 """The outcome each case must have with the reference preset's terms at N = 10, 8 periods: "stable"
 (its full duration, every stated bound kept), "stopped" with the named reason (a fragment of the
 SolverDivergence message), or "violated" with the named bound among those broken (the known
-findings, KNOWN_VIOLATIONS). From README, "Stability at the extremes", the short cases re-run with
+findings, KNOWN_VIOLATIONS). From docs/stability.md, the short cases re-run with
 this test's solver (docs/testing.md says which), the 300 s cases as measured there. Beyond their limits
 a named stop is what the matrix asks for: c0 at 0.7 and 0.3 of the rule (rule broken at 2.95 s and
 at once), the uncapped diffusion factors 0.1 (dt floor at 3.49 s) and 0.2 (rule broken at 0.73 s),
@@ -220,7 +220,7 @@ AUTO_EXPECTED = {
     "cfl-acoustic-1.5": ("stopped", RULE),
     "fill-0.1": ("stable", ""),
 }
-"""The outcome of each distinct auto-terms run (``_auto_params``), from README ("With the terms that
+"""The outcome of each distinct auto-terms run (``_auto_params``), from docs/stability.md ("With the terms that
 follow the scene"): every case stable but the acoustic CFL 1.5, 2.5 times its limit, which stops on
 the weakly compressible rule (at 4.59 s) without LES; still-300s (energy -0.005) and forced-300s
 (+0.0275) keep every bound."""

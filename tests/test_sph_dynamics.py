@@ -4,8 +4,8 @@ forced response at T/T1 = 1.5 against linear theory, with the reference preset.
 The slow, fine-resolution versions are in test_sph_slow.py (N = 20, 40). Here the tolerances are
 set from the accuracy measured at N = 10 (each test states the value and the margin), and a
 configuration with a known dispersion error, particle shifting applied in full under the free
-surface (``vicinity_shifting: full``, Sun 2019 as written; sph.settings and README,
-"Shifting at the free surface"), must fail both checks: they are sharp enough to see a term that
+surface (``vicinity_shifting: full``, Sun 2019 as written; sph.settings and docs/solver.md
+5.2), must fail both checks: they are sharp enough to see a term that
 moves the first mode by 1.5 %.
 
 Cost (2-core shared box, one thread): the free wave 5 s, the forced run 14 s per configuration,

@@ -121,8 +121,8 @@ def test_hydrostatic_tank_for_ten_seconds_at_n20(hydrostatic_ten_seconds):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="particle shifting's slow circulation in still water (README, Stability at "
-                                       "the extremes: it starts between 5 and 10 s) breaks the method's 10 s targets "
+@pytest.mark.xfail(strict=True, reason="particle shifting's slow circulation in still water (docs/stability.md: "
+                                       "it starts between 5 and 10 s) breaks the method's 10 s targets "
                                        "at N = 20: measured pressure error 3.7 %, speed 1.3e-2 sqrt(g h), particle "
                                        "RMS drift 0.47 dr (targets 1 %, 1e-2 sqrt(g h), 0.1 dr)")
 def test_hydrostatic_tank_for_ten_seconds_meets_the_pressure_speed_and_drift_targets(hydrostatic_ten_seconds):

@@ -76,7 +76,7 @@ kernel sums (sum_j V_j W_ij = 1) rest on neighbours' volumes that differ by that
 tolerance, not a derived limit, set before the measurements: 300 s
 of the linear forced scene at N = 10 reach 0.27 with the flow-scaled shifting law and 0.70 with
 the reference law, 8 periods of A/L = 0.05 at T/T1 = 0.5 reach 0.71 with the flow law and keep
-growing (README, "Stability at the extremes")."""
+growing (docs/stability.md)."""
 
 BOUNDS = {
     "volume_drift": VOLUME_DRIFT_BOUND,

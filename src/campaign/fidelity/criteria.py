@@ -75,7 +75,7 @@ class FidelityThresholds:
     shifting_slope: float = 0.1
     """Wave slope max(k1 |beta1|, k3 |beta3|) below which particle shifting is advised off: the
     particles' paths stay closed and close to their start lattice, while every shifting law gains
-    energy over a long record (README, "Model only what a scene requires"; shifting advice)."""
+    energy over a long record (docs/fidelity.md, the SPH-term advice)."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.validity, ValidityLimits):

@@ -8,7 +8,7 @@ integration, a few milliseconds per scene), in the terms of docs/theory.md:
 - ``second_order_ratio`` = |a| (|h0| + |h2|): the mode-2 response a^2 (h0 + h2 cos 2 theta)
   (docs/theory.md 4.1) relative to the mode-1 amplitude a = B_1. It is the leading term linear theory
   leaves out (the beta2 set-up and the crest-trough asymmetry); the WEFD error of linear theory
-  against the modal ODEs was measured at 0.7 - 1.0 times this ratio (README, fidelity section);
+  against the modal ODEs was measured at 0.7 - 1.0 times this ratio (docs/fidelity.md);
   it is singular at T = 2 T2 (h2), so it also measures the closeness to that secondary resonance;
 - ``mode3_second_order`` = k3 |B3| (|E3 + 1/E3| + |1/E3 - 3/E3^3|) / 8: Tadjbakhsh-Keller's
   second-order terms of a mode-3 standing wave (docs/theory.md 5) relative to its amplitude; large
@@ -21,7 +21,7 @@ integration, a few milliseconds per scene), in the terms of docs/theory.md:
   + ``superharmonic3``: the size of the nonlinear terms of modes 1 to 3 that linear theory leaves
   out (same units as eta); divided by the linear eta at a probe it bounded the measured WEFD
   error of linear theory against the modal ODEs at every probe and grid point tried away from
-  nodes of the linear response (README, fidelity section);
+  nodes of the linear response (docs/fidelity.md);
 - ``cubic_ratio`` = |m(sigma)| a^2 / |sigma1^2 - sigma^2|: the cubic term of the secular
   equation against its linear detuning term (docs/theory.md 4.1), infinite at T = T1;
 - ``frequency_shift`` = max(|m(sigma)|, |m(sigma1)|) a^2 / (2 sigma1^2): the backbone shift of

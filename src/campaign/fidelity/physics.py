@@ -20,7 +20,7 @@ Particle shifting repairs the disorder a flow makes in the particle arrangement.
 wave of slope S = max(k1 |beta1|, k3 |beta3|) (``SceneMeasures.wave_slope``) the particles run
 on closed paths whose strain amplitude is S, so below ``shifting_slope`` (no roof impact) the
 arrangement stays close to its start lattice without shifting, while every shifting law gains
-energy over a long record (the stability matrix's forced-300s and still-300s: README); there
+energy over a long record (the stability matrix's forced-300s and still-300s: docs/stability.md); there
 ``shifting`` is advised ``none``, elsewhere the base law is kept. Every change is a
 :class:`TermAdvice` with its reason; ``overrides`` (a mapping of SPHSettings fields) always win
 and are logged, as is every automatic change. Nothing here edits the solver: the result is a new

@@ -166,7 +166,7 @@ def closest_candidate(table: xr.Dataset, min_scenes: int = 2) -> Preset | None:
 
 
 def _scene_text(scene: tuple[float, float]) -> str:
-    """A scene as the README writes it: ``A/L 0.01, T/T1 1.044``."""
+    """A scene as the docs write it: ``A/L 0.01, T/T1 1.044``."""
     return f"A/L {scene[0]:g}, T/T1 {scene[1]:g}"
 
 

@@ -139,11 +139,11 @@ class SPHSettings:
     the density rate that is the fluid's mass crossing the shifted particle's boundary, so the
     volume m/rho follows the particle's own motion and the mass stays where the fluid is. With fixed
     masses (False, Sun 2019) a shift carries its particle's mass with it: long runs lift the mass
-    centre and gain energy (README, stability). Needs quasi_lagrangian; no effect without shifting.
+    centre and gain energy (docs/stability.md). Needs quasi_lagrangian; no effect without shifting.
     free_surface_projection: apply the free-surface rule to the shifting (docs/solver.md 5.2), and
     surface_shifting: which rule (a key of SURFACE_SHIFTING) in the band lambda <= 0.75 or flagged.
     vicinity_shifting: a key of VICINITY_SHIFTING (with free_surface_projection). "none" (default)
-    takes the dispersion error out (README, "Shifting at the free surface"): at T = 1.5 T1,
+    takes the dispersion error out (docs/solver.md 5.2): at T = 1.5 T1,
     A/L = 0.01 the first period -2.1 % -> -0.1 % at N = 10 and forced eta5 -8.5 % -> -2.5 %,
     -7.4 % -> -1.7 % at N = 20, -3.0 % -> -0.4 % at N = 40, against "full" (Sun 2019 as written).
     Without the vicinity's shift, contact-line particles drift through the side walls: the

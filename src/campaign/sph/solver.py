@@ -186,7 +186,7 @@ class Simulation:
             # the stages saw the step's start masses: within a step a mass changes by a fraction of
             # order |du| dt / dr (at most ~1e-5 per step in the linear scene at N = 10), so the
             # stages need not follow it (forced-300s-mass-flux: energy budget +0.130 with stages
-            # that see their masses, +0.134 without, +0.137 at half the time step; README)
+            # that see their masses, +0.134 without, +0.137 at half the time step; docs/stability.md)
             self.mass = self.mass + dt * mass_rate
         if self.settings.wall_crossing == "reflect":
             self._reflect(new)

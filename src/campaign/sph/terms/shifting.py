@@ -89,7 +89,7 @@ def balance(dux, duy, mass, free):
     Why: with fixed particle masses a shift carries mass; the free-surface band and its vicinity
     shift less than the bulk (or not at all, normal to the surface) and the walls do not shift, so
     the bulk's shift has a net. In still water that net lifts the column's centre of mass (and its
-    potential energy) with no force doing work: README, "Stability at the extremes". The
+    potential energy) with no force doing work: docs/stability.md. The
     correction is uniform over the free particles: of the order of the band's imbalance over the
     fluid's mass, far below the shift itself.
     """
@@ -126,7 +126,7 @@ def flow_speed_ratio(u, v, u_scale):
     Why: Sun et al. 2019 write C_sh = Ma (2h) c0 with Ma = U_max / c0 the flow's Mach number.
     With the a-priori U_max (2 m/s by default, the c0 rule's) the shift in still water or in the
     linear scene (max|u| 0.02-0.07 m/s at T/T1 = 1.5, A/L = 0.01) is 30 to 80 times the flow law's, and it lifts
-    the column (README, "Stability at the extremes"). Read from the flow, the shift shrinks with
+    the column (docs/stability.md). Read from the flow, the shift shrinks with
     the motion; capped at U_max it is never stronger than the a-priori law.
     """
     m2 = 0.0
