@@ -2,9 +2,11 @@
 
 Pure physics in SI units: no numerics, no files, no imports from the rest of the package.
 Conventions (docs/theory.md section 0): ``s`` is the distance from the left wall (m), the
-still water level is z = 0, the tank displacement is x(t) = r(t) A sin(2 pi t / T) (m, positive
-to the right) where r(t) is a start-up ramp that goes smoothly from 0 to 1 over ``ramp_periods``
-forcing periods, and a probe at ``s`` reads eta = (h_probe - h) / L (dimensionless).
+still water level is z = 0, the tank displacement is x(t) = r(t) A sin(2 pi t / T + phi) (m,
+positive to the right) where r(t) is a start-up ramp that goes smoothly from 0 to 1 over
+``ramp_periods`` forcing periods and phi is the sway's phase (0 for a run from rest), and a probe
+at ``s`` reads eta = (h_probe - h) / L (dimensionless). A continued run (one started from another
+run's final state) ramps from the predecessor's sine to its own instead of from rest (``Sway``).
 """
 
 from __future__ import annotations
@@ -95,16 +97,23 @@ def _ramp(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class Sway:
-    """Horizontal sway x(t) = r(t) A sin(2 pi t / T).
+    """Horizontal sway x(t) = r(t) A sin(2 pi t / T + phase), or a ramp from a previous sine.
 
-    ``amplitude_ratio`` is A/L (dimensionless, >= 0), ``period`` is T (s, > 0) and
-    ``ramp_periods`` is the length of the start-up ramp r(t) in forcing periods (0: no ramp, the
-    motion starts at full amplitude with the velocity jump A omega of a pure sine).
+    ``amplitude_ratio`` is A/L (dimensionless, >= 0), ``period`` is T (s, > 0), ``ramp_periods``
+    is the length of the ramp r(t) in forcing periods (0: no ramp, the motion starts at full
+    amplitude with the velocity jump A omega of a pure sine) and ``phase`` is phi (rad).
+
+    With ``previous`` (the sine the tank was following when this motion begins, itself with no
+    ramp and no previous), the motion blends from it: x(t) = p(t) + r(t) (s(t) - p(t)), p the
+    previous sine and s this one. r, r' and r'' vanish at t = 0, so x, x' and x'' continue the
+    previous motion exactly; they reach this sine's at the end of the ramp, which must be > 0.
     """
 
     amplitude_ratio: float
     period: float
     ramp_periods: float = 0.0
+    phase: float = 0.0
+    previous: "Sway | None" = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.amplitude_ratio) and self.amplitude_ratio >= 0.0):
@@ -112,6 +121,15 @@ class Sway:
         _check_positive("sway.period", self.period, "s")
         if not (math.isfinite(self.ramp_periods) and self.ramp_periods >= 0.0):
             raise SceneError("sway.ramp_periods", self.ramp_periods, "must be a finite number of periods >= 0")
+        if not (isinstance(self.phase, (int, float)) and math.isfinite(self.phase)):
+            raise SceneError("sway.phase", self.phase, "must be a finite angle (rad)")
+        if self.previous is not None:
+            prev = self.previous
+            if not isinstance(prev, Sway) or prev.previous is not None or prev.ramp_periods != 0.0:
+                raise SceneError("sway.previous", prev, "must be a pure sine: a Sway with no ramp and no previous")
+            if self.ramp_periods <= 0.0:
+                raise SceneError("sway.ramp_periods", self.ramp_periods,
+                                 "must be > 0 when the sway continues a previous one (the ramp joins them)")
 
     @property
     def angular_frequency(self) -> float:
@@ -123,6 +141,13 @@ class Sway:
         """Length of the start-up ramp (s)."""
         return self.ramp_periods * self.period
 
+    def phase_at(self, t: float) -> float:
+        """The sine's phase omega t + phi at time ``t`` (s), reduced to [0, 2 pi) (rad); within
+        1e-9 rad of a whole turn it is 0 (a run that ends on whole periods ends at phase 0)."""
+        turn = 2.0 * math.pi
+        phase = math.fmod(self.angular_frequency * t + self.phase, turn) % turn
+        return 0.0 if min(phase, turn - phase) < 1e-9 else phase
+
     def _envelope(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self.ramp_periods == 0.0:
             one = np.ones_like(t)
@@ -131,27 +156,50 @@ class Sway:
         r, dr, ddr = _ramp(t / tr)
         return r, dr / tr, ddr / tr**2
 
+    def _sine(self, t: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The pure sine A sin(omega t + phi) (m) and its first two time derivatives."""
+        w = self.angular_frequency
+        a = self.amplitude_ratio * length
+        sin, cos = np.sin(w * t + self.phase), np.cos(w * t + self.phase)
+        return a * sin, a * w * cos, -a * w**2 * sin
+
+    def _blend(self, t: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x, x', x'' of the ramp from ``previous`` to this sine (class docstring)."""
+        p, dp, ddp = self.previous._sine(t, length)
+        s, ds, dds = self._sine(t, length)
+        r, dr, ddr = self._envelope(t)
+        return (p + r * (s - p), dp + dr * (s - p) + r * (ds - dp),
+                ddp + ddr * (s - p) + 2.0 * dr * (ds - dp) + r * (dds - ddp))
+
     def displacement(self, t, length: float) -> np.ndarray:
         """x(t) in m for a tank of the given ``length`` (A = amplitude_ratio * length)."""
         t = np.asarray(t, dtype=float)
+        if self.previous is not None:
+            return self._blend(t, length)[0]
         r, _, _ = self._envelope(t)
-        return r * self.amplitude_ratio * length * np.sin(self.angular_frequency * t)
+        return r * self.amplitude_ratio * length * np.sin(self.angular_frequency * t + self.phase)
 
     def velocity(self, t, length: float) -> np.ndarray:
         """x'(t) in m/s."""
         t = np.asarray(t, dtype=float)
+        if self.previous is not None:
+            return self._blend(t, length)[1]
         w = self.angular_frequency
         a = self.amplitude_ratio * length
         r, dr, _ = self._envelope(t)
-        return a * (dr * np.sin(w * t) + r * w * np.cos(w * t))
+        wt = w * t + self.phase
+        return a * (dr * np.sin(wt) + r * w * np.cos(wt))
 
     def acceleration(self, t, length: float) -> np.ndarray:
         """x''(t) in m/s^2: what the fluid feels (as -x'' along x) in the tank frame."""
         t = np.asarray(t, dtype=float)
+        if self.previous is not None:
+            return self._blend(t, length)[2]
         w = self.angular_frequency
         a = self.amplitude_ratio * length
         r, dr, ddr = self._envelope(t)
-        return a * (ddr * np.sin(w * t) + 2.0 * dr * w * np.cos(w * t) - r * w**2 * np.sin(w * t))
+        wt = w * t + self.phase
+        return a * (ddr * np.sin(wt) + 2.0 * dr * w * np.cos(wt) - r * w**2 * np.sin(wt))
 
 
 def probe_name(x: float) -> str:

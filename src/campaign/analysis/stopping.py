@@ -39,7 +39,7 @@ from campaign.analysis.spectra import FREE_MODE_LIMIT, amplitude_spectrum, free_
 from campaign.analysis.window import select_window
 from campaign.errors import InputError
 
-__all__ = ["StoppingRule", "DEFAULT_RULE", "StopDecision", "stop_decision", "first_stop"]
+__all__ = ["StoppingRule", "DEFAULT_RULE", "CONTINUED_RULE", "StopDecision", "stop_decision", "first_stop"]
 
 
 @dataclass(frozen=True)
@@ -90,6 +90,12 @@ class StoppingRule:
 
 
 DEFAULT_RULE = StoppingRule()
+
+CONTINUED_RULE = StoppingRule(window_periods=6, min_periods=12.0, spectral_periods=12)
+"""The rule of a run continued from a neighbour's steady state (``campaign run --start-from``): the
+same tolerance and free-mode limit, with a 6-period window and a 12-period free-mode check, since
+such a run starts near its steady state and its transient is the decay of a small free mode. The
+free-mode decay (criterion 3) is what ends it; over 12 periods that check is the time-domain one."""
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,8 @@ import yaml
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX, PERIODS_MAX
 from campaign.errors import CampaignError, InputError
-from campaign.runner import STOP, RunInterrupted, config_from_run_file, run_scene
+from campaign.runner import STOP, RunInterrupted, config_from_run_file, continue_from, run_scene
+from campaign.runner.continuation import CONTINUATION_RAMP_PERIODS
 from campaign.cli import COMMANDS
 from campaign.cli.options import number_list
 
@@ -65,6 +66,10 @@ def register(subparsers) -> None:
     p.add_argument("--numerics", type=Path, metavar="FILE.yaml", help="model settings: sections sph:, modal:, linear:")
     p.add_argument("--from", dest="from_run", type=Path, metavar="RUN.nc",
                    help="rerun the configuration recorded in a run file (other options override it)")
+    p.add_argument("--start-from", type=Path, metavar="RUN.nc",
+                   help="start from the final state of a finished modal run of the same tank, probes and settings "
+                        "(its configuration is the default of every other option); the sway ramps from its sine "
+                        "to the new one over --ramp-periods (default 2) with x, dx/dt continuous")
     p.add_argument("--out", type=Path, required=True, metavar="RUN.nc", help="run file to write")
     p.add_argument("--checkpoint-every", type=_number, metavar="SECONDS",
                    help="simulated seconds between checkpoints (default: every --checkpoint-wall wall seconds)")
@@ -89,10 +94,11 @@ def register(subparsers) -> None:
                         "decayed (campaign.analysis.stopping); --periods is the maximum duration")
     p.add_argument("--stop-tolerance", type=_number, default=0.005,
                    help="relative change of the trailing mean of the maxima that counts as converged (default 0.005)")
-    p.add_argument("--stop-window", type=_integer, default=20,
-                   help="periods of the trailing window of maxima (default 20)")
-    p.add_argument("--stop-min-periods", type=_number, default=40.0,
-                   help="never stop before this many periods (default 40; keep it >= the WEFD transient + window)")
+    p.add_argument("--stop-window", type=_integer,
+                   help="periods of the trailing window of maxima (default 20; 6 with --start-from)")
+    p.add_argument("--stop-min-periods", type=_number,
+                   help="never stop before this many periods (default 40, 12 with --start-from; keep it >= the "
+                        "WEFD transient + window)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the resolved configuration (YAML, every default filled in) and its fingerprint; run nothing")
     p.set_defaults(func=main)
@@ -109,29 +115,40 @@ def main(args: argparse.Namespace) -> int:
     numerics = read_numerics(args.numerics) if args.numerics else None
     fidelity_attrs = {}
     if args.fidelity == "auto":
-        if args.from_run is not None:
-            raise InputError("--fidelity", "auto", "chooses the model of a new scene; --from reruns the recorded model")
+        if args.from_run is not None or args.start_from is not None:
+            raise InputError("--fidelity", "auto", "chooses the model of a new scene; --from and --start-from "
+                                                   "keep the recorded model")
         from campaign.fidelity.campaign import auto_run_options
 
         options, numerics, fidelity_attrs = auto_run_options(options, numerics)
-    if args.from_run is not None:
-        config = config_from_run_file(args.from_run, options, numerics)
+    continued = args.start_from is not None
+    if continued and options["ramp_periods"] is None:
+        options["ramp_periods"] = CONTINUATION_RAMP_PERIODS
+    base = args.from_run if args.from_run is not None else args.start_from
+    if base is not None:
+        config = config_from_run_file(base, options, numerics, continued=continued)
     else:
         config = build_run_config(options, numerics)
-    if args.from_run is not None and args.from_run.resolve() == args.out.resolve():
-        raise InputError("--out", str(args.out), "must differ from --from (the recorded run would be overwritten)")
+    for option, path in (("--from", args.from_run), ("--start-from", args.start_from)):
+        if path is not None and path.resolve() == args.out.resolve():
+            raise InputError("--out", str(args.out), f"must differ from {option} (that run would be overwritten)")
+    if continued:
+        config = continue_from(config, args.start_from)
     controls = build_run_controls(
         config, checkpoint_every=args.checkpoint_every, checkpoint_wall=args.checkpoint_wall, resume=args.resume,
         snapshots=args.snapshots, snapshot_every=args.snapshot_every, vtk=args.vtk, threads=args.threads,
     )
     stopping = None
     if args.adaptive_stop:
-        from campaign.analysis.stopping import StoppingRule
+        from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, StoppingRule
 
+        rule = CONTINUED_RULE if continued else DEFAULT_RULE
+        window = args.stop_window if args.stop_window is not None else rule.window_periods
+        minimum = args.stop_min_periods if args.stop_min_periods is not None else rule.min_periods
         try:
-            stopping = StoppingRule(tolerance=args.stop_tolerance, window_periods=args.stop_window,
-                                    min_periods=min(args.stop_min_periods, config.periods),
-                                    max_periods=config.periods)
+            stopping = StoppingRule(tolerance=args.stop_tolerance, window_periods=window,
+                                    min_periods=min(minimum, config.periods), max_periods=config.periods,
+                                    spectral_periods=rule.spectral_periods)
         except InputError as exc:
             raise InputError("--" + exc.field.replace("stop.", "stop-").replace("_periods", "-periods")
                              .replace("window-periods", "window"), exc.value, exc.allowed) from None

@@ -24,6 +24,7 @@ __all__ = [
     "RUN_DEFAULTS",
     "RunConfig",
     "RunControls",
+    "StartFrom",
     "build_run_config",
     "build_run_controls",
     "scene_record",
@@ -70,17 +71,43 @@ def _option(name: str) -> str:
 
 
 def scene_record(scene: Scene) -> dict[str, Any]:
-    """The scene as plain JSON-able values (exact floats), for fingerprints and messages."""
-    return {
+    """The scene as plain JSON-able values (exact floats), for fingerprints and messages.
+
+    The sway's ``phase`` and ``previous`` sine (a continued run's) appear only when set, so a run
+    from rest keeps the record (and fingerprint) it had before they existed.
+    """
+    sway = scene.sway
+    record: dict[str, Any] = {
         "tank_length": scene.tank.length,
         "tank_height": scene.tank.height,
         "fill_depth": scene.tank.fill_depth,
-        "amplitude": scene.sway.amplitude_ratio,
-        "period": scene.sway.period,
-        "ramp_periods": scene.sway.ramp_periods,
+        "amplitude": sway.amplitude_ratio,
+        "period": sway.period,
+        "ramp_periods": sway.ramp_periods,
         "gravity": scene.gravity,
         "probes": [[p.name, p.x] for p in scene.probes],
     }
+    if sway.phase != 0.0:
+        record["phase"] = sway.phase
+    if sway.previous is not None:
+        record["previous"] = {"amplitude": sway.previous.amplitude_ratio, "period": sway.previous.period,
+                              "phase": sway.previous.phase}
+    return record
+
+
+@dataclass(frozen=True)
+class StartFrom:
+    """Where a continued run starts: the final state of run ``run_id`` (its file name less ``.nc``).
+
+    ``fingerprint`` is that run's own fingerprint (it enters the continued run's, so a changed
+    predecessor changes its successors), ``time`` its simulated end (s), ``state`` the model's
+    state there (modal: ``beta`` in m and ``rate`` = beta' in m/s, one value per mode).
+    """
+
+    run_id: str
+    fingerprint: str
+    time: float
+    state: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -97,6 +124,8 @@ class RunConfig:
     settings: Any
     periods: float = RUN_DEFAULTS["periods"]
     samples_per_period: int = RUN_DEFAULTS["samples_per_period"]
+    start: StartFrom | None = None
+    """None: from rest; else the run's initial state is another run's end (``StartFrom``)."""
 
     @property
     def duration(self) -> float:
@@ -116,16 +145,26 @@ class RunConfig:
     def record(self) -> dict[str, Any]:
         """All of the configuration as plain values (what the fingerprint hashes), less the settings
         at their ``FINGERPRINT_NEUTRAL`` value (fields added later, at the value that reproduces the
-        solver before them: the runs computed before keep their ids)."""
+        solver before them: the runs computed before keep their ids). A continued run adds
+        ``start_from``: its predecessor's fingerprint, and leaves out its sway's phase and previous
+        sine, which follow from the predecessor, so a campaign can name a chain's runs before any
+        of them has run."""
         neutral = getattr(type(self.settings), "FINGERPRINT_NEUTRAL", {})
         settings = {k: v for k, v in self.settings.to_dict().items() if not (k in neutral and v == neutral[k])}
-        return {
+        scene = scene_record(self.scene)
+        if self.start is not None:  # both follow from the predecessor (its fingerprint) and where it ended
+            scene.pop("phase", None)
+            scene.pop("previous", None)
+        record = {
             "model": self.model,
-            "scene": scene_record(self.scene),
+            "scene": scene,
             "periods": self.periods,
             "samples_per_period": self.samples_per_period,
             "settings": settings,
         }
+        if self.start is not None:
+            record["start_from"] = {"fingerprint": self.start.fingerprint}
+        return record
 
     def fingerprint(self) -> str:
         """SHA-256 (hex, 16 digits) of ``record()``: equal iff the run would give the same results."""

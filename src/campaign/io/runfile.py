@@ -9,6 +9,11 @@ the file alone reproduces the run.
 
 Solver diagnostics (time step, max |drho/rho0|, kinetic energy, ...) live on their own coarse
 axis ``diagnostic_time`` (s), as variables ``diagnostic_<name>``, apart from the probe series.
+
+A modal run also stores its final state, ``end_beta(mode)`` (m) and ``end_rate(mode)`` (m/s), from
+which ``campaign run --start-from`` continues it; a continued run's attributes say where it
+started (``start_from_run``, ``start_from_fingerprint``, ``start_from_time``) and its sway's
+phase and previous sine (``sway_phase``, ``previous_amplitude``, ``previous_period``).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ __all__ = [
     "build_run_dataset",
     "scene_from_attrs",
     "settings_from_attrs",
+    "read_end_state",
     "read_diagnostics",
     "write_netcdf",
     "load_netcdf",
@@ -139,6 +145,7 @@ def build_run_dataset(
     status: str = "ok",
     extra_attrs: Mapping[str, Any] | None = None,
     diagnostics: Mapping[str, Any] | None = None,
+    end_state: Mapping[str, Any] | None = None,
 ) -> xr.Dataset:
     """Assemble a run file's dataset.
 
@@ -147,6 +154,8 @@ def build_run_dataset(
     resolved settings (flat keys), written as ``settings_json`` and as one attribute each.
     ``diagnostics`` maps names of DIAGNOSTIC_ATTRS (plus ``time``, their own axis) to 1D arrays.
     ``status`` is "ok" or the reason the run stopped; ``extra_attrs`` adds global attributes.
+    ``end_state`` (modal: ``beta`` in m and ``rate`` in m/s, one value per mode) is the model's
+    state at the last sample, written as ``end_beta(mode)`` and ``end_rate(mode)``.
     """
     if model not in MODELS:
         raise RunFileError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
@@ -169,6 +178,7 @@ def build_run_dataset(
                 "units": "m",
             }),
             **diag_vars,
+            **_end_state_vars(end_state),
         },
         coords={
             "time": ("time", time, {
@@ -205,6 +215,7 @@ def build_run_dataset(
         "fill_depth": scene.tank.fill_depth,
         "gravity": scene.gravity,
         "ramp_periods": scene.sway.ramp_periods,
+        **_sway_attrs(scene.sway),
         "status": status,
         "campaign_version": __version__,
         "source": f"campaign {__version__} ({model} model)",
@@ -218,10 +229,52 @@ def build_run_dataset(
     return ds
 
 
+_END_STATE = {
+    "beta": {"long_name": "modal amplitude beta_n at the last sample", "units": "m"},
+    "rate": {"long_name": "modal rate d(beta_n)/dt at the last sample", "units": "m s-1"},
+}
+
+
+def _end_state_vars(end_state: Mapping[str, Any] | None) -> dict[str, Any]:
+    if not end_state:
+        return {}
+    unknown = set(end_state) - set(_END_STATE)
+    if unknown:
+        raise RunFileError(f"end state {sorted(unknown)}: known are {', '.join(_END_STATE)}")
+    out = {}
+    for name, values in end_state.items():
+        values = np.asarray(values, dtype=float)
+        out[f"end_{name}"] = xr.Variable(("mode",), values, _END_STATE[name])
+    return out
+
+
+def read_end_state(ds: xr.Dataset) -> dict[str, np.ndarray] | None:
+    """The model state a run file stored at its end (``beta``, ``rate``), or None without one."""
+    if not all(f"end_{name}" in ds for name in _END_STATE):
+        return None
+    return {name: np.asarray(ds[f"end_{name}"].values, dtype=float) for name in _END_STATE}
+
+
+def _sway_attrs(sway: Sway) -> dict[str, Any]:
+    """A continued run's sway beyond A, T and the ramp: its phase (rad) and previous sine."""
+    attrs: dict[str, Any] = {}
+    if sway.phase != 0.0 or sway.previous is not None:
+        attrs["sway_phase"] = sway.phase
+    if sway.previous is not None:
+        attrs.update(previous_amplitude=sway.previous.amplitude_ratio, previous_period=sway.previous.period,
+                     previous_phase=sway.previous.phase)
+    return attrs
+
+
 def scene_from_attrs(attrs: Mapping[str, Any], probe_names, probe_x) -> Scene:
     """Rebuild the Scene a run file was made from (its attributes and probe coordinates)."""
     tank = Tank(float(attrs["tank_length"]), float(attrs["tank_height"]), float(attrs["fill_depth"]))
-    sway = Sway(float(attrs["amplitude"]), float(attrs["period"]), float(attrs["ramp_periods"]))
+    previous = None
+    if "previous_period" in attrs:
+        previous = Sway(float(attrs["previous_amplitude"]), float(attrs["previous_period"]),
+                        phase=float(attrs["previous_phase"]))
+    sway = Sway(float(attrs["amplitude"]), float(attrs["period"]), float(attrs["ramp_periods"]),
+                phase=float(attrs.get("sway_phase", 0.0)), previous=previous)
     probes = tuple(Probe(str(n), float(x)) for n, x in zip(probe_names, probe_x))
     return Scene(tank=tank, sway=sway, probes=probes, gravity=float(attrs["gravity"]))
 

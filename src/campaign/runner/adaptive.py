@@ -53,7 +53,8 @@ def truncate_at_stop(config: RunConfig, result: ModelOutput, rule: StoppingRule)
     keep = result.time <= decision.periods * scene.sway.period + 0.5 * config.output_interval
     steps = int(round(result.steps * decision.periods / config.periods))
     log.info("adaptive stop at %d of %g periods: %s", decision.periods, config.periods, decision.reason)
-    return replace(result, time=result.time[keep], eta=result.eta[:, keep], steps=steps, attrs=attrs)
+    state = None if result.state is None else {k: v[:, keep] for k, v in result.state.items()}
+    return replace(result, time=result.time[keep], eta=result.eta[:, keep], steps=steps, attrs=attrs, state=state)
 
 
 def advance_adaptive(sim: Any, config: RunConfig, rule: StoppingRule, progress: Callable[[Any], None],

@@ -33,8 +33,9 @@ ProgressCallback = Callable[[ProgressInfo], None]
 @dataclass
 class ModelOutput:
     """A model's results in memory: probe series, status ("ok" or the failure reason), solver steps,
-    diagnostics (their own ``time`` axis), run attributes (failure time/step/particle included) and
-    the particle snapshots taken."""
+    diagnostics (their own ``time`` axis), run attributes (failure time/step/particle included),
+    the particle snapshots taken and (modal) the model state at every sample, ``state`` =
+    {"beta": (n_modes, nt) m, "rate": (n_modes, nt) m/s}, whose last column the run file keeps."""
 
     time: np.ndarray
     eta: np.ndarray
@@ -43,6 +44,7 @@ class ModelOutput:
     diagnostics: dict[str, np.ndarray] | None = None
     attrs: dict[str, Any] = field(default_factory=dict)
     snapshots: list[dict[str, Any]] = field(default_factory=list)
+    state: dict[str, np.ndarray] | None = None
 
 
 def sample_times(config: RunConfig) -> np.ndarray:
@@ -61,9 +63,14 @@ def run_linear(config: RunConfig) -> ModelOutput:
 
 
 def run_modal(config: RunConfig) -> ModelOutput:
-    """Nonlinear multimodal ODEs (campaign.theory.modal.integrate), RK4 from rest."""
+    """Nonlinear multimodal ODEs (campaign.theory.modal.integrate), RK4 from rest or, for a continued
+    run, from the predecessor's final modal state (``config.start.state``)."""
     from campaign.theory.modal import integrate
 
-    result = integrate(config.scene, config.settings, config.periods, config.samples_per_period)
+    initial = None
+    if config.start is not None:
+        initial = (config.start.state["beta"], config.start.state["rate"])
+    result = integrate(config.scene, config.settings, config.periods, config.samples_per_period, initial=initial)
     steps = int(round(config.periods * config.settings.steps_per_period))
-    return ModelOutput(time=np.asarray(result.time), eta=np.asarray(result.eta), status=result.status, steps=steps)
+    return ModelOutput(time=np.asarray(result.time), eta=np.asarray(result.eta), status=result.status, steps=steps,
+                       state={"beta": np.asarray(result.beta), "rate": np.asarray(result.rate)})

@@ -25,6 +25,7 @@ from campaign.io.checkpoint import checkpoint_path, remove_checkpoint
 from campaign.io.runfile import build_run_dataset, read_run, scene_from_attrs, settings_from_attrs, write_netcdf
 from campaign.io.snapshots import build_snapshot_dataset, snapshot_path, write_pvd, write_snapshots
 from campaign.io.status import status_path, write_status
+from campaign.runner.continuation import start_attrs
 from campaign.runner.models import ModelOutput, ProgressCallback, run_linear, run_modal
 from campaign.runner.sph import run_sph
 
@@ -69,13 +70,20 @@ def apply_threads(threads: int | None) -> None:
 
 
 def config_from_run_file(path: str | Path, options: dict[str, Any] | None = None,
-                         numerics: dict[str, dict[str, Any]] | None = None) -> RunConfig:
-    """The configuration a run file recorded, with ``options``/``numerics`` applied on top."""
+                         numerics: dict[str, dict[str, Any]] | None = None, continued: bool = False) -> RunConfig:
+    """The configuration a run file recorded, with ``options``/``numerics`` applied on top.
+
+    A continued run's file is refused unless ``continued`` (the caller continues it again from
+    its predecessor: campaign.runner.continuation); the configuration returned starts from rest.
+    """
     try:
         ds = read_run(path)
     except RunFileError as exc:
         raise InputError("--from", str(path), str(exc)) from None
     attrs = ds.attrs
+    if "start_from_fingerprint" in attrs and not continued:
+        raise InputError("--from", str(path), f"is a run continued from {attrs.get('start_from_run')}: give "
+                                              "--start-from with its predecessor's run file too")
     for key in ("duration_periods", "samples_per_period"):
         if key not in attrs:
             raise InputError("--from", str(path), f"the run file lacks the attribute {key!r} (not written by campaign run)")
@@ -157,14 +165,18 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
         "steps": result.steps,
         "wall_time": wall,
         "fingerprint": config.fingerprint(),
+        **start_attrs(config),
         **(extra_attrs or {}),
         **result.attrs,
     }
     units = "; ".join(f"{k} in {u}" for k, u in ATTRIBUTE_UNITS.items() if k in attrs)
     attrs["comment"] = f"run attributes: {units}; ratios are dimensionless"
+    end_state = None
+    if result.state is not None and result.status == "ok":
+        end_state = {name: values[:, -1] for name, values in result.state.items()}
     ds = build_run_dataset(
         config.scene, config.model, result.time, result.eta, settings=config.settings.to_dict(),
-        status=result.status, extra_attrs=attrs, diagnostics=result.diagnostics,
+        status=result.status, extra_attrs=attrs, diagnostics=result.diagnostics, end_state=end_state,
     )
     snap = _write_snapshots(config, out, result, controls.vtk)
     write_netcdf(ds, out)

@@ -1,7 +1,7 @@
 """Time integration of the nonlinear multimodal sloshing equations under the scene's sway.
 
 ``integrate(scene, settings, n_periods)`` starts from rest (beta = beta' = 0 relative to the
-tank), drives the system with the scene's own sway acceleration (its start-up ramp included),
+tank) or from a given modal state (``initial``: beta_n and beta_n' of another run's end), drives the system with the scene's own sway acceleration (its start-up ramp included),
 steps it with fixed-step RK4 (``steps_per_period`` steps per forcing period) and rebuilds eta at
 the probes from the modal coordinates, eta(s, t) = sum_n beta_n(t) cos(n pi s / L) / L
 (docs/theory.md 3.4). ``integrate_many`` does the same for many scenes in one compiled loop, which is
@@ -81,12 +81,14 @@ class ModalSettings:
 @dataclass(frozen=True)
 class ModalResult:
     """One modal run: ``time`` (s from the start of motion, (nt,)), ``eta`` (n_probes, nt),
-    ``beta`` (n_modes, nt; m) and ``status`` ("ok" or why it became invalid)."""
+    ``beta`` (n_modes, nt; m), ``rate`` = beta' (n_modes, nt; m/s) and ``status`` ("ok" or why it
+    became invalid)."""
 
     time: np.ndarray
     eta: np.ndarray
     beta: np.ndarray
     status: str
+    rate: np.ndarray | None = None
 
 
 def _sampling(settings: ModalSettings, n_periods: float, samples_per_period: int) -> tuple[int, int]:
@@ -112,14 +114,41 @@ def _status_text(code: int, fail_step: int, dt: float, settings: ModalSettings) 
     return f"invalid: modal state not finite at t = {t:.4g} s"
 
 
+def _initial_state(initial, n_scenes: int, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
+    """beta0, rate0 (n_scenes, n_modes) from ``initial`` (None: rest; else one (beta, rate) or None
+    per scene, each of n_modes finite values in m and m/s)."""
+    beta0 = np.zeros((n_scenes, n_modes))
+    rate0 = np.zeros((n_scenes, n_modes))
+    if initial is None:
+        return beta0, rate0
+    initial = list(initial)
+    if len(initial) != n_scenes:
+        raise InputError("initial", len(initial), f"must give one state (or None) per scene ({n_scenes})")
+    for i, state in enumerate(initial):
+        if state is None:
+            continue
+        beta, rate = (np.asarray(x, dtype=float) for x in state)
+        if beta.shape != (n_modes,) or rate.shape != (n_modes,):
+            raise InputError("initial", f"shapes {beta.shape}, {rate.shape}", f"must be ({n_modes},) each: n_modes")
+        if not (np.all(np.isfinite(beta)) and np.all(np.isfinite(rate))):
+            raise InputError("initial", "non-finite values", "must be a finite modal state")
+        beta0[i], rate0[i] = beta, rate
+    return beta0, rate0
+
+
 def integrate_many(scenes: Sequence[Scene], settings: ModalSettings, n_periods: float,
-                   samples_per_period: int = 100) -> list[ModalResult]:
-    """Integrate every scene over ``n_periods`` of its own forcing period, in one compiled loop."""
+                   samples_per_period: int = 100, initial: Sequence[Any] | None = None) -> list[ModalResult]:
+    """Integrate every scene over ``n_periods`` of its own forcing period, in one compiled loop.
+
+    ``initial``: None (every scene from rest) or per scene None or (beta, beta') of n_modes values
+    (m, m/s), the modal state at t = 0.
+    """
     if not isinstance(settings, ModalSettings):
         raise InputError("settings", settings, "must be a ModalSettings")
     scenes = list(scenes)
     if not scenes:
         return []
+    beta0, rate0 = _initial_state(initial, len(scenes), settings.n_modes)
     stride, n_samples = _sampling(settings, n_periods, samples_per_period)
     n_steps = n_samples * stride
     nm = settings.n_modes
@@ -136,20 +165,24 @@ def integrate_many(scenes: Sequence[Scene], settings: ModalSettings, n_periods: 
         sigma[i], P[i], d[i] = c.sigma, c.P, c.d
         blowup[i] = settings.blowup_ratio * sc.tank.length
     beta = np.empty((len(scenes), nm, n_samples + 1))
+    rate = np.empty_like(beta)
     status = np.zeros(len(scenes), dtype=np.int64)
     fail = np.zeros(len(scenes), dtype=np.int64)
     integrate_rk4(acc, dt, sigma, P, d, settings.damping, settings.form == "explicit", stride,
-                  blowup, beta, status, fail)
+                  blowup, beta0, rate0, beta, rate, status, fail)
     results = []
     for i, sc in enumerate(scenes):
         time = np.arange(n_samples + 1) * (stride * dt[i])
         shapes = mode_shapes(nm, sc.probe_positions, sc.tank.length)
         eta = shapes @ beta[i] / sc.tank.length
-        results.append(ModalResult(time=time, eta=eta, beta=beta[i],
+        results.append(ModalResult(time=time, eta=eta, beta=beta[i], rate=rate[i],
                                    status=_status_text(int(status[i]), int(fail[i]), dt[i], settings)))
     return results
 
 
-def integrate(scene: Scene, settings: ModalSettings, n_periods: float, samples_per_period: int = 100) -> ModalResult:
-    """Integrate one scene from rest over ``n_periods`` forcing periods (see module docstring)."""
-    return integrate_many([scene], settings, n_periods, samples_per_period)[0]
+def integrate(scene: Scene, settings: ModalSettings, n_periods: float, samples_per_period: int = 100,
+              initial: tuple[Any, Any] | None = None) -> ModalResult:
+    """Integrate one scene over ``n_periods`` forcing periods, from rest or from ``initial`` =
+    (beta, beta') (m, m/s; see module docstring)."""
+    return integrate_many([scene], settings, n_periods, samples_per_period,
+                          None if initial is None else [initial])[0]

@@ -67,20 +67,22 @@ def modal_accelerations(b, v, xdd, sigma, P, d, xi, explicit, out):
 
 
 @njit(cache=True)
-def integrate_rk4(acc, dt, sigma, P, d, xi, explicit, stride, blowup, beta_out, status, fail_step):
-    """Classical RK4 from rest (beta = beta' = 0) for every scene, sampling beta every ``stride`` steps.
+def integrate_rk4(acc, dt, sigma, P, d, xi, explicit, stride, blowup, beta0, rate0, beta_out, rate_out,
+                  status, fail_step):
+    """Classical RK4 from beta = ``beta0[s]`` (m), beta' = ``rate0[s]`` (m/s) for every scene (zeros:
+    from rest), sampling beta and beta' every ``stride`` steps.
 
     Per scene ``s``: ``acc[s]`` is x'' at t = k dt[s] / 2, k = 0 .. 2 n_steps (m/s^2);
     ``sigma[s]``, ``P[s]`` (n_modes,) and ``d[s]`` (10,) its coefficients; ``blowup[s]`` the
-    |beta_1| limit (m). Writes ``beta_out[s]`` (n_modes, n_steps // stride + 1; sample 0 at t = 0),
-    ``status[s]`` (STATUS_*) and ``fail_step[s]`` (the step where it failed, else -1); after a
-    failure the remaining samples are NaN.
+    |beta_1| limit (m). Writes ``beta_out[s]`` and ``rate_out[s]`` (n_modes, n_steps // stride + 1;
+    sample 0 at t = 0), ``status[s]`` (STATUS_*) and ``fail_step[s]`` (the step where it failed,
+    else -1); after a failure the remaining samples are NaN.
     """
     n_scenes, n_modes, n_samples = beta_out.shape
     n_steps = (acc.shape[1] - 1) // 2
     for s in range(n_scenes):
-        b = np.zeros(n_modes)
-        v = np.zeros(n_modes)
+        b = beta0[s].copy()
+        v = rate0[s].copy()
         bt = np.empty(n_modes)
         vt = np.empty(n_modes)
         k1 = np.empty(n_modes)
@@ -94,7 +96,8 @@ def integrate_rk4(acc, dt, sigma, P, d, xi, explicit, stride, blowup, beta_out, 
         status[s] = STATUS_OK
         fail_step[s] = -1
         for n in range(n_modes):
-            beta_out[s, n, 0] = 0.0
+            beta_out[s, n, 0] = b[n]
+            rate_out[s, n, 0] = v[n]
         for step in range(n_steps):
             a0 = acc[s, 2 * step]
             am = acc[s, 2 * step + 1]
@@ -125,8 +128,10 @@ def integrate_rk4(acc, dt, sigma, P, d, xi, explicit, stride, blowup, beta_out, 
                 for j in range(first, n_samples):
                     for n in range(n_modes):
                         beta_out[s, n, j] = np.nan
+                        rate_out[s, n, j] = np.nan
                 break
             if (step + 1) % stride == 0:
                 j = (step + 1) // stride
                 for n in range(n_modes):
                     beta_out[s, n, j] = b[n]
+                    rate_out[s, n, j] = v[n]

@@ -1,0 +1,93 @@
+"""Continued runs (``campaign run --start-from RUN.nc``): start from another run's final state.
+
+The predecessor must be a finished ("ok") run of the same model, tank, gravity, probes and model
+settings, whose file holds its final state (modal: ``end_beta``, ``end_rate``). The tank's motion
+carries on without a jump (docs/theory.md 3.5): the predecessor ends on its sine
+x = A0 sin(theta) with theta = omega0 t_end + phi0 (its start-up ramp finished), so the new run
+takes the phase phi = theta (mod 2 pi) and ramps from the old sine A0 sin(omega0 t + phi) to its
+own A1 sin(omega1 t + phi) over ``ramp_periods`` of its periods (CONTINUATION_RAMP_PERIODS when
+the run's own ramp is 0). x, x' and x'' are continuous at the switch and at the end of the ramp.
+
+The continued run's fingerprint includes the predecessor's (``RunConfig.record``), so a changed
+predecessor changes every run continued from it; its run file records ``start_from_run`` (the
+predecessor's file name less ``.nc``), ``start_from_fingerprint`` and ``start_from_time``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from campaign.config import RunConfig, StartFrom
+from campaign.errors import InputError, RunFileError
+from campaign.io.runfile import read_end_state, read_run, scene_from_attrs, settings_from_attrs
+from campaign.scene import Sway
+
+__all__ = ["CONTINUATION_RAMP_PERIODS", "CONTINUABLE_MODELS", "continue_from", "start_attrs"]
+
+CONTINUATION_RAMP_PERIODS = 2.0
+"""Forcing periods of the ramp from the predecessor's sine to the new one, when the run sets none."""
+
+CONTINUABLE_MODELS = ("modal",)
+"""Models whose run files store a final state to continue from."""
+
+_OPTION = "--start-from"
+
+
+def _same(name: str, mine: Any, theirs: Any, path: Path) -> None:
+    if mine != theirs:
+        raise InputError(_OPTION, str(path), f"must be a run of the same {name}: it has {theirs}, this run {mine}")
+
+
+def continue_from(config: RunConfig, path: str | Path) -> RunConfig:
+    """``config`` started from the final state of the run file at ``path`` (module docstring).
+
+    Raises InputError naming --start-from, the file and what does not match.
+    """
+    path = Path(path)
+    if config.model not in CONTINUABLE_MODELS:
+        raise InputError(_OPTION, str(path), f"continues runs of the models {', '.join(CONTINUABLE_MODELS)} "
+                                             f"(this run: {config.model})")
+    try:
+        ds = read_run(path)
+    except RunFileError as exc:
+        raise InputError(_OPTION, str(path), str(exc)) from None
+    attrs = ds.attrs
+    if str(attrs["status"]) != "ok":
+        raise InputError(_OPTION, str(path), f"must be a finished run (its status: {attrs['status']})")
+    _same("model", config.model, str(attrs["model"]), path)
+    previous = scene_from_attrs(attrs, ds["probe"].values, ds["probe_x"].values)
+    scene = config.scene
+    _same("tank (L, H, h)", (scene.tank.length, scene.tank.height, scene.tank.fill_depth),
+          (previous.tank.length, previous.tank.height, previous.tank.fill_depth), path)
+    _same("gravity", scene.gravity, previous.gravity, path)
+    _same("probes", [(p.name, p.x) for p in scene.probes], [(p.name, p.x) for p in previous.probes], path)
+    settings = settings_from_attrs(attrs)
+    _same("model settings", config.settings.to_dict(), settings, path)
+    state = read_end_state(ds)
+    if state is None or "fingerprint" not in attrs:
+        raise InputError(_OPTION, str(path), "the run file holds no final state (written by an older campaign run?)")
+    end = float(attrs["simulated_time"])
+    if previous.sway.ramp_duration > end:
+        raise InputError(_OPTION, str(path), f"the run ended (t = {end:.6g} s) before its ramp did "
+                                             f"({previous.sway.ramp_duration:.6g} s)")
+    phase = previous.sway.phase_at(end)
+    sway = config.scene.sway
+    ramp = sway.ramp_periods if sway.ramp_periods > 0 else CONTINUATION_RAMP_PERIODS
+    old = Sway(previous.sway.amplitude_ratio, previous.sway.period, phase=phase)
+    new_sway = Sway(sway.amplitude_ratio, sway.period, ramp, phase=phase, previous=old)
+    start = StartFrom(run_id=path.name[: -len(".nc")] if path.name.endswith(".nc") else path.name,
+                      fingerprint=str(attrs["fingerprint"]), time=end, state=state)
+    return replace(config, scene=replace(scene, sway=new_sway), start=start)
+
+
+def start_attrs(config: RunConfig) -> dict[str, Any]:
+    """Run-file attributes of a continued run's provenance (empty for a run from rest)."""
+    if config.start is None:
+        return {}
+    prev = config.scene.sway.previous
+    return {"start_from_run": config.start.run_id, "start_from_fingerprint": config.start.fingerprint,
+            "start_from_time": config.start.time,
+            "start_from_period_ratio": prev.period / config.scene.natural_period(1),
+            "start_from_amplitude": prev.amplitude_ratio}
