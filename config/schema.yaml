@@ -99,6 +99,14 @@ properties:
           default: fixed
         amplitude: {$ref: "#/definitions/amplitude_axis"}
         period_ratio: {$ref: "#/definitions/period_axis"}
+        continuation:
+          description: "none: every point from rest; up, down or both: sweeps along continuation_axis, each point started from the previous one's final state (campaign run --start-from) and stopped adaptively, the first from rest (model modal only)"
+          enum: [none, up, down, both]
+          default: none
+        continuation_axis:
+          description: "the axis a continuation sweeps (one chain per value of the other axis)"
+          enum: [period_ratio, amplitude]
+          default: period_ratio
         periods: {description: "duration (forcing periods; default: the top-level periods)", type: number, exclusiveMinimum: 0, maximum: 10000}
         transient_periods: {description: "WEFD transient (forcing periods; default: the top-level transient_periods)", type: number, minimum: 0}
         resolution: {description: "SPH resolution N = h/dr (model sph only)", type: integer, minimum: 4, maximum: 1000}

@@ -14,6 +14,12 @@ point and region, with
   ids, hence new runs, never a silent reuse of old files; what does not change the series
   (threads, checkpoints, the WEFD window) is left out, so changing it reuses completed runs.
 
+A region with ``continuation: up | down | both`` is one chain of runs per value of the axis it
+does not sweep (``continuation_axis``, T/T1 by default): the first point from rest, every later
+one started from its predecessor's final state (``campaign run --start-from``, with the adaptive
+stop of a continued run). Its fingerprint includes the predecessor's, so a changed point changes
+the ids of every later point of its chain and only those rerun.
+
 A region with ``fidelity: auto`` gets one model per point: its ``model`` is the ceiling and
 each point runs the cheapest valid model up to it (``campaign.fidelity.campaign``); the run
 file records the level and the reason.
@@ -27,13 +33,14 @@ import hashlib
 import logging
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping
 
-from campaign.config import build_run_config
+from campaign.config import StartFrom, build_run_config
 from campaign.errors import CampaignError, InputError
 
 __all__ = [
+    "CONTINUATIONS",
     "RunSpec",
     "format_value",
     "parse_axis",
@@ -50,6 +57,10 @@ _ID_DIGITS = 10
 """Hex digits of the fingerprint kept in a run id (40 bits: collisions are out of reach)."""
 
 _SCENE_OPTIONS = ("fill_depth", "tank_length", "tank_height", "ramp_periods", "gravity")
+
+CONTINUATIONS = ("none", "up", "down", "both")
+"""A region's ``continuation``: every point from rest, or sweeps (config/schema.yaml)."""
+CONTINUATION_AXES = ("period_ratio", "amplitude")
 
 
 def format_value(value: float) -> str:
@@ -118,6 +129,10 @@ class RunSpec:
     ceiling: str = ""
     config: Any = field(default=None, compare=False, repr=False)
     """The resolved ``campaign.config.RunConfig`` of the run (what ``campaign run`` will build)."""
+    branch: str = "from_rest"
+    """"from_rest", or the sweep ("up", "down") of a continued run."""
+    start_from: str = ""
+    """A continued run's predecessor: its run file, relative to the results folder ("": from rest)."""
 
     @property
     def run_id(self) -> str:
@@ -139,6 +154,8 @@ class RunSpec:
         args = ["--model", self.ceiling or self.model, "--amplitude", self.amplitude, "--period-ratio", self.period_ratio]
         if self.fidelity == "auto":
             args += ["--fidelity", "auto"]
+        if self.start_from:
+            args += ["--adaptive-stop"]
         for key, value in self.options.items():
             option = "--" + key.replace("_", "-")
             if key == "probes":
@@ -177,6 +194,12 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
         from campaign.fidelity.campaign import auto_numerics, auto_run_options
 
         numerics = auto_numerics(numerics)
+    continuation = region.get("continuation", "none")
+    if continuation not in CONTINUATIONS:
+        raise InputError(f"{key}.continuation", continuation, f"must be one of {', '.join(CONTINUATIONS)}")
+    if continuation != "none":
+        yield from _chains(key, region, model, options, numerics, fidelity, continuation)
+        return
     for amplitude in parse_axis(region["amplitude"], f"{key}.amplitude"):
         for ratio in parse_axis(region["period_ratio"], f"{key}.period_ratio"):
             values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **options}
@@ -192,6 +215,47 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
                 options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
                 fidelity=fidelity, ceiling=model if fidelity == "auto" else "", config=run,
             )
+
+
+def _chains(key: str, region: Mapping[str, Any], model: str, options: dict[str, Any], numerics: Mapping[str, Any],
+            fidelity: str, continuation: str) -> Iterable[RunSpec]:
+    """The runs of a continuation region: chain by chain, each in its sweep order (module docstring)."""
+    from campaign.runner.continuation import CONTINUABLE_MODELS, CONTINUATION_RAMP_PERIODS
+
+    if model not in CONTINUABLE_MODELS or fidelity != "fixed":
+        raise InputError(f"{key}.continuation", continuation,
+                         f"needs fidelity fixed and model {' or '.join(CONTINUABLE_MODELS)} (region model: {model}, "
+                         f"fidelity {fidelity})")
+    axis = region.get("continuation_axis", "period_ratio")
+    if axis not in CONTINUATION_AXES:
+        raise InputError(f"{key}.continuation_axis", axis, f"must be one of {', '.join(CONTINUATION_AXES)}")
+    amplitudes = parse_axis(region["amplitude"], f"{key}.amplitude")
+    ratios = parse_axis(region["period_ratio"], f"{key}.period_ratio")
+    outer, inner = (amplitudes, ratios) if axis == "period_ratio" else (ratios, amplitudes)
+    continued_options = {**options, "ramp_periods": options.get("ramp_periods") or CONTINUATION_RAMP_PERIODS}
+    for direction in (("up", "down") if continuation == "both" else (continuation,)):
+        for fixed in outer:
+            previous: RunSpec | None = None
+            for value in (inner if direction == "up" else inner[::-1]):
+                amplitude, ratio = (fixed, value) if axis == "period_ratio" else (value, fixed)
+                run_options = options if previous is None else continued_options
+                values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **run_options}
+                try:
+                    run = build_run_config(values, numerics)
+                except InputError as exc:
+                    raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
+                if previous is not None:
+                    run = replace(run, start=StartFrom(run_id=previous.run_id, fingerprint=previous.fingerprint,
+                                                       time=math.nan, branch=direction))
+                spec = RunSpec(
+                    region=region["name"], model=run.model, amplitude=amplitude, period_ratio=ratio,
+                    options=run_options, numerics=numerics, fingerprint=run.fingerprint(),
+                    period=run.scene.sway.period, config=run,
+                    branch="from_rest" if previous is None else direction,
+                    start_from="" if previous is None else previous.path,
+                )
+                yield spec
+                previous = spec
 
 
 def expand_runs(config: Mapping[str, Any]) -> list[RunSpec]:

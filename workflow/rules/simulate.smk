@@ -1,12 +1,14 @@
 # One `campaign run` job per grid point (shell, not script: touching a script must not re-run
-# simulations; the kernels live in the package, where numba caches them).
+# simulations; the kernels live in the package, where numba caches them). A point of a
+# continuation sweep takes its predecessor's run file as input and starts from its final state.
 #
 # A run that diverges still writes its run file (status = the reason, series up to the failure)
 # and its status file RUN.status.json, and exits with status 3. The status file is this rule's output,
 # so the failure does not stop the campaign; the WEFD table marks the point and the report lists
 # it. Any other exit (bad option: 2, crash) fails the job. A killed job leaves
 # RUN.nc.ckpt beside the missing run file, and the rerun continues from it (campaign run resumes
-# by default from a checkpoint of the same settings).
+# by default from a checkpoint of the same settings). A sweep point whose predecessor failed is
+# not run: its run file (no samples) and status file say why, with exit status 3 as well.
 
 import yaml
 
@@ -33,7 +35,15 @@ def run_arguments(wildcards):
         args += ["--numerics", _numerics_path(spec)]
     if spec.model == "sph":
         args += ["--snapshots", _snapshot_times(spec)]
+    if spec.start_from:
+        args += ["--start-from", f"{RESULTS}/{spec.start_from}"]
     return " ".join(args)
+
+
+def run_predecessor(wildcards):
+    """A continued run's input: the run file of the point before it in its chain (campaign.grid)."""
+    spec = RUNS[wildcards.run_id]
+    return [f"{RESULTS}/{spec.start_from}"] if spec.start_from else []
 
 
 def run_resource(name):
@@ -62,6 +72,8 @@ onstart:
 
 
 rule run:
+    input:
+        run_predecessor,
     output:
         run=f"{RESULTS}/runs/{{model}}/{{run_id}}.nc",
         status=f"{RESULTS}/runs/{{model}}/{{run_id}}.status.json",

@@ -23,6 +23,12 @@ Mixed models are allowed; ``model`` says which produced each point. The runs mus
 duplicates and different tanks are named before each batch is computed, different probes when
 they meet (in a batch, or between batches), a grid with missing points once every batch is done.
 
+Runs continued from another run's state (``campaign run --start-from``, run-file attribute
+``branch`` up or down) are reduced over their own adaptive-stop window
+(``campaign.analysis.wefd.run_transient``), branch by branch: the table then has a ``branch``
+dimension (``from_rest``, ``up``, ``down``) after ``period_ratio``, and a point a branch lacks
+(its chain ended before it) is NaN with the status ``not run``.
+
 ``reduce_campaign_loop`` does the same one file after the other without dask (reference and
 benchmark baseline).
 """
@@ -46,13 +52,14 @@ from campaign.analysis.wefd import (
     maxima_statistics,
     reduce_run,
     regime_of,
+    run_transient,
     probe_index as _probe_index,
     table_attrs,
 )
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
 from campaign.errors import CampaignError, InputError, RunFileError, WindowError
 from campaign.io import build_wefd_dataset, read_run, write_wefd
-from campaign.io.runfile import REQUIRED_RUN_ATTRS, run_file_model
+from campaign.io.runfile import BRANCHES, REQUIRED_RUN_ATTRS, run_file_branch, run_file_model
 
 __all__ = ["BATCH_FILES", "SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
 
@@ -222,8 +229,10 @@ class _Preprocess:
         n_probes = ds.sizes["probe"]
         status = str(ds.attrs["status"])
         if status == "ok":
-            attrs = {k: ds.attrs[k] for k in ("period", "period_ratio", "amplitude", "first_natural_period") if k in ds.attrs}
+            attrs = {k: ds.attrs[k] for k in ("period", "period_ratio", "amplitude", "first_natural_period",
+                                              "start_from_fingerprint") if k in ds.attrs}
             transient_periods, method, thresholds = self.options
+            transient_periods = run_transient(ds.attrs, transient_periods)
             block = dask.delayed(_reduce_series, pure=True)(
                 ds["time"].chunk({"time": -1}).data,
                 ds["eta"].transpose("probe", "time").chunk({"probe": -1, "time": -1}).data,
@@ -388,12 +397,16 @@ def reduce_campaign(
     if not (isinstance(batch_files, int) and batch_files >= 1):
         raise InputError("batch_files", batch_files, "must be an integer >= 1")
     files = collect_run_files(paths, model)
-    prep = _Preprocess(transient_periods, method, probe, thresholds)
-    with xr.set_options(file_cache_maxsize=_OPEN_FILES):
-        batches = [_reduce_batch(files[start:start + batch_files], prep, scheduler, workers, len(files))
-                   for start in range(0, len(files), batch_files)]
-    combined = _grid(batches, prep.seen[0][3], len(files))
-    table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
+
+    def reduce_group(group: list[Path]) -> xr.Dataset:
+        prep = _Preprocess(transient_periods, method, probe, thresholds)
+        with xr.set_options(file_cache_maxsize=_OPEN_FILES):
+            batches = [_reduce_batch(group[start:start + batch_files], prep, scheduler, workers, len(group))
+                       for start in range(0, len(group), batch_files)]
+        combined = _grid(batches, prep.seen[0][3], len(group))
+        return _table(combined, table_attrs(transient_periods, method, probe, thresholds))
+
+    table = _by_branch(files, reduce_group)
     if out is not None:
         write_wefd(table, out, csv=csv)
     return table
@@ -413,6 +426,13 @@ def reduce_campaign_loop(
     """``reduce_campaign`` one file after the other with ``read_run`` + ``reduce_run``, no dask."""
     _check_options(transient_periods, method, "synchronous", 1)
     files = collect_run_files(paths, model)
+    table = _by_branch(files, lambda group: _loop_group(group, transient_periods, method, probe, thresholds))
+    if out is not None:
+        write_wefd(table, out, csv=csv)
+    return table
+
+
+def _loop_group(files, transient_periods, method, probe, thresholds) -> xr.Dataset:
     reduced, seen = [], []
     for f in files:
         ds = read_run(f)
@@ -430,7 +450,43 @@ def reduce_campaign_loop(
         combined = _combine(reduced)
     except ValueError as exc:
         raise RunFileError(f"the {len(files)} run files do not combine into one grid with the same probes: {exc}") from exc
-    table = _table(combined, table_attrs(transient_periods, method, probe, thresholds))
-    if out is not None:
-        write_wefd(table, out, csv=csv)
-    return table
+    return _table(combined, table_attrs(transient_periods, method, probe, thresholds))
+
+
+NOT_RUN = "not run"
+"""Status of a (point, branch) of a branch table that no run file holds (the chain ended before it)."""
+
+
+def _by_branch(files: list[Path], reduce_group) -> xr.Dataset:
+    """``reduce_group(files)``, or, when some runs were continued (run-file ``branch`` up or down), one
+    table per branch stacked along a ``branch`` dimension (BRANCHES order) on the union of their
+    grids: each branch's runs must fill their own grid; a point a branch lacks is NaN with the status
+    NOT_RUN."""
+    groups: dict[str, list[Path]] = {}
+    for f in files:
+        groups.setdefault(run_file_branch(f), []).append(f)
+    unknown = set(groups) - set(BRANCHES)
+    if unknown:
+        raise RunFileError(f"run file {groups[sorted(unknown)[0]][0]} has branch {sorted(unknown)[0]!r}: "
+                           f"known are {', '.join(BRANCHES)}")
+    if set(groups) == {BRANCHES[0]}:
+        return reduce_group(files)
+    labels = [b for b in BRANCHES if b in groups]
+    tables = [reduce_group(groups[b]) for b in labels]
+    stacked = xr.concat(tables, dim="branch", join="outer", data_vars="all", coords="different", compat="equals",
+                        combine_attrs="drop_conflicts")
+    stacked = stacked.assign_coords(branch=("branch", np.array(labels, dtype=object), {
+        "long_name": "how the runs started: from rest, or continued in an up or down sweep"}))
+    for name in list(stacked.data_vars):
+        var = stacked[name]
+        if var.dtype == object:
+            fill = NOT_RUN if name == "status" else (UNCLASSIFIED if name == "regime" else "")
+            values = np.asarray(var.values, dtype=object)
+            missing = np.array([not isinstance(v, str) for v in values.ravel()]).reshape(values.shape)
+            stacked[name] = var.copy(data=np.where(missing, fill, values))
+        elif name == "n_maxima":
+            stacked[name] = var.fillna(0).astype(np.int64)
+        order = [d for d in ("amplitude", "period_ratio", "branch", "probe") if d in stacked[name].dims]
+        stacked[name] = stacked[name].transpose(*order)
+        stacked[name].attrs = tables[0][name].attrs if name in tables[0] else var.attrs
+    return stacked

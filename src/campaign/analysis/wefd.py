@@ -11,6 +11,8 @@ statistics, ``n_maxima`` = 0 and the regime ``unclassified`` instead of an error
 
 from __future__ import annotations
 
+import json
+
 import logging
 from dataclasses import dataclass
 
@@ -147,6 +149,22 @@ def first_natural_period(attrs) -> float:
     return float(attrs["period"]) / float(attrs["period_ratio"])
 
 
+def run_transient(attrs, transient_periods: float) -> float:
+    """The transient (forcing periods) a run is reduced with: ``transient_periods``, except for a run
+    continued from another run's state (attribute ``start_from_fingerprint``) that stopped
+    adaptively: its own stop window (``adaptive_stop_window_start``), or, when it ran to the end, its
+    last ``window_periods`` of the rule. Such a run starts near its steady state and is as long as
+    its adaptive stop needed, so a from-rest transient would not fit in it."""
+    if "start_from_fingerprint" not in attrs:
+        return transient_periods
+    if "adaptive_stop_window_start" in attrs:
+        return float(attrs["adaptive_stop_window_start"])
+    if "adaptive_stop_rule" in attrs:
+        window = json.loads(str(attrs["adaptive_stop_rule"]))["window_periods"]
+        return max(0.0, float(attrs["duration_periods"]) - window)
+    return transient_periods
+
+
 def reduce_run(
     ds: xr.Dataset,
     transient_periods: float = DEFAULT_TRANSIENT_PERIODS,
@@ -163,6 +181,7 @@ def reduce_run(
     ``amplitude`` and ``period_ratio``.
     """
     index = run_probe_index(ds, probe)
+    transient_periods = run_transient(ds.attrs, transient_periods)
     status = str(ds.attrs.get("status", "ok"))
     n_probes = ds.sizes["probe"]
     if status != "ok":
@@ -194,7 +213,16 @@ def reduce_run(
 
 
 def regime_of(time, eta, attrs, transient_periods: float, thresholds: RegimeThresholds) -> str:
-    """Regime label of one series, ``unclassified`` (logged) when its window is too short to classify."""
+    """Regime label of one series, ``unclassified`` (logged) when its window is too short to classify.
+
+    A continued run (``run_transient``) is classified over its last ``thresholds.min_periods``
+    periods when its stop window is shorter, and left unclassified quietly when it is shorter
+    than that (it stopped as soon as its maxima were steady)."""
+    if "start_from_fingerprint" in attrs:
+        periods = int(round(float(time[-1]) / float(attrs["period"]))) if len(time) else 0
+        if periods < thresholds.min_periods:
+            return UNCLASSIFIED
+        transient_periods = min(transient_periods, float(periods - thresholds.min_periods))
     try:
         return classify(time, eta, float(attrs["period"]), first_natural_period(attrs),
                         transient_periods, thresholds).label

@@ -19,7 +19,7 @@ from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_conf
 from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX, PERIODS_MAX
 from campaign.errors import CampaignError, InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, continue_from, run_scene
-from campaign.runner.continuation import CONTINUATION_RAMP_PERIODS
+from campaign.runner.continuation import CONTINUATION_RAMP_PERIODS, not_run_reason, predecessor_failure
 from campaign.cli import COMMANDS
 from campaign.cli.options import number_list
 
@@ -132,7 +132,10 @@ def main(args: argparse.Namespace) -> int:
     for option, path in (("--from", args.from_run), ("--start-from", args.start_from)):
         if path is not None and path.resolve() == args.out.resolve():
             raise InputError("--out", str(args.out), f"must differ from {option} (that run would be overwritten)")
-    if continued:
+    not_run = predecessor_failure(args.start_from) if continued else None
+    if not_run is not None:
+        not_run = not_run_reason(args.start_from, not_run)
+    elif continued:
         config = continue_from(config, args.start_from)
     controls = build_run_controls(
         config, checkpoint_every=args.checkpoint_every, checkpoint_wall=args.checkpoint_wall, resume=args.resume,
@@ -171,7 +174,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         with reporter.redirect_logging():
             outcome = run_scene(config, args.out, controls, progress=reporter,
-                                extra_attrs={**fidelity_attrs, **estimate}, stopping=stopping)
+                                extra_attrs={**fidelity_attrs, **estimate}, stopping=stopping, not_run=not_run)
     except RunInterrupted as exc:
         reporter.close()
         print(f"campaign run: interrupted: {exc}", file=sys.stderr)

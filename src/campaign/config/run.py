@@ -108,6 +108,9 @@ class StartFrom:
     fingerprint: str
     time: float
     state: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    branch: str = "from_rest"
+    """The sweep the run belongs to: "up" or "down" (its forcing period, else its amplitude, is
+    larger or smaller than its predecessor's); at the same forcing, its predecessor's branch."""
 
 
 @dataclass(frozen=True)

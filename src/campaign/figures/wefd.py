@@ -14,6 +14,13 @@ with vertical lines at T3, 2 T3, 2 T2 and T1 (docs/theory.md section 1). Theory 
 the secular theory) are left out. Failed runs (a status other than ok, or no finite maxima) are
 drawn as red crosses on the T/T1 axis.
 
+A campaign table with a ``branch`` dimension (continuation sweeps, campaign.analysis.reduction)
+draws its ``from_rest`` points by regime as above, and each sweep as a line through its points
+with an arrowhead per point in the sweep's direction (``up``: T/T1 increasing, ``down``:
+decreasing) and a vertical arrow where the sweep jumps (``sweep_jumps``: its WEFD changes by at
+least JUMP_FACTOR between neighbouring points), so the hysteresis loop shows against the Duffing
+branches.
+
 Where ``fidelity: auto`` found two levels valid at a point (the table's ``fidelity_reason`` ends
 with ``also valid: <levels>``, ``campaign.fidelity.choice.FidelityChoice.summary``), the figure
 shows both: the run of the chosen level as the regime marker, and each other valid level's value
@@ -37,7 +44,8 @@ import xarray as xr  # noqa: E402
 from campaign.fidelity.choice import valid_alternatives  # noqa: E402
 from campaign.scene import STANDARD_GRAVITY, natural_angular_frequency  # noqa: E402
 
-__all__ = ["INVALID_FLAGS", "REGIME_STYLES", "resonance_lines", "plot_wefd", "jump_segments"]
+__all__ = ["INVALID_FLAGS", "REGIME_STYLES", "JUMP_FACTOR", "resonance_lines", "plot_wefd", "jump_segments",
+           "sweep_jumps"]
 
 REGIME_STYLES: dict[str, tuple[str, str]] = {
     "periodic-monochromatic": ("o", "tab:blue"),
@@ -176,6 +184,51 @@ def _draw_alternatives(ax, point: xr.Dataset, theory: Mapping[str, xr.Dataset], 
     return top
 
 
+JUMP_FACTOR = 1.5
+"""Ratio of neighbouring WEFD values of a sweep counted as a jump between branches."""
+
+_SWEEP_STYLES = {"up": ("tab:red", ">"), "down": ("tab:blue", "<")}
+
+
+def sweep_jumps(ratio: np.ndarray, values: np.ndarray, direction: str) -> list[tuple[float, float, float, float]]:
+    """Jumps of a sweep: (T/T1 before, T/T1 after, eta before, eta after) in the sweep's order
+    (``direction`` "up": T/T1 increasing, "down": decreasing), where neighbouring finite values
+    differ by a factor JUMP_FACTOR or more."""
+    ratio, values = np.asarray(ratio, float), np.asarray(values, float)
+    keep = np.isfinite(values) & (values > 0)
+    r, v = ratio[keep], values[keep]
+    order = np.argsort(r) if direction == "up" else np.argsort(r)[::-1]
+    r, v = r[order], v[order]
+    return [(float(r[i]), float(r[i + 1]), float(v[i]), float(v[i + 1])) for i in range(r.size - 1)
+            if max(v[i], v[i + 1]) >= JUMP_FACTOR * min(v[i], v[i + 1])]
+
+
+def _draw_sweeps(ax, point: xr.Dataset, label: str) -> float:
+    """The ``up`` and ``down`` sweeps of a branch table: lines, direction arrowheads, jump arrows."""
+    top = 0.0
+    ratio = np.asarray(point["period_ratio"].values, float)
+    for direction, (colour, marker) in _SWEEP_STYLES.items():
+        if direction not in list(point["branch"].values):
+            continue
+        sweep = point.sel(branch=direction)
+        mean = np.asarray(sweep["eta_max_mean"].values, float)
+        mean = np.where(_failed(sweep), np.nan, mean)
+        ax.plot(ratio, mean, marker, color=colour, ms=5, label=f"{label}: {direction} sweep", zorder=3)
+        jumps = sweep_jumps(ratio, mean, direction)
+        done = np.isfinite(mean)
+        r, v = ratio[done], mean[done]
+        for i in range(r.size - 1):  # the sweep's path, broken where it jumps
+            if not any(min(a, b) == r[i] and max(a, b) == r[i + 1] for a, b, _, _ in jumps):
+                ax.plot(r[i:i + 2], v[i:i + 2], "-", color=colour, lw=0.9, zorder=3)
+        for before, after, start, stop in jumps:
+            ax.annotate("", xy=(after, stop), xytext=(after, start),
+                        arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.2})
+            ax.plot([before, after], [start, start], ":", color=colour, lw=0.9)
+        if np.isfinite(mean).any():
+            top = max(top, float(np.nanmax(mean)))
+    return top
+
+
 def _draw_duffing(ax, point: xr.Dataset) -> float:
     """Stable branch points dashed, unstable ones dotted, jumps between stable branches."""
     ratio = np.asarray(point["period_ratio"].values, float)
@@ -234,9 +287,18 @@ def plot_wefd(
     if duffing is not None and (point := _select(duffing, amplitude, probe)) is not None and "branch" in point.dims:
         top = max(top, _draw_duffing(ax, point))
     for label, table in tables.items():
-        if (point := _select(table, amplitude, probe)) is not None:
-            top = max(top, _draw_points(ax, point, label))
-            top = max(top, _draw_alternatives(ax, point, theory, amplitude, probe))
+        if (point := _select(table, amplitude, probe)) is None:
+            continue
+        if "branch" in point.dims:  # continuation sweeps beside the points from rest
+            top = max(top, _draw_sweeps(ax, point, label))
+            point = point.sel(branch="from_rest") if "from_rest" in list(point["branch"].values) else None
+            if point is None:
+                continue
+            if "status" in point:  # points no run from rest holds are not failures
+                ran = np.asarray(point["status"].values).astype(str) != "not run"
+                point = point.isel(period_ratio=np.flatnonzero(ran))
+        top = max(top, _draw_points(ax, point, label))
+        top = max(top, _draw_alternatives(ax, point, theory, amplitude, probe))
     top = top if top > 0 and math.isfinite(top) else 0.1
     linear = theory.get("linear")
     if linear is not None and (point := _select(linear, amplitude, probe)) is not None:

@@ -46,7 +46,12 @@ __all__ = [
     "load_netcdf",
     "read_run",
     "run_file_model",
+    "run_file_branch",
+    "BRANCHES",
 ]
+
+BRANCHES = ("from_rest", "up", "down")
+"""How a run started: from rest, or continued in an up or down sweep (run-file attribute ``branch``)."""
 
 MODELS = ("linear", "modal", "sph")
 """Models a run file may come from (attribute ``model``)."""
@@ -331,6 +336,14 @@ def run_file_model(path: str | Path) -> str | None:
     except OSError as exc:
         raise RunFileError(f"{path} is not a netCDF run file ({exc.strerror or exc})") from None
     return None if model is None else str(model)
+
+
+def run_file_branch(path: str | Path) -> str:
+    """The ``branch`` attribute of a run file (its header only; "from_rest" without one)."""
+    import netCDF4
+
+    with netCDF4.Dataset(Path(path), "r") as nc:
+        return str(nc.getncattr("branch")) if "branch" in nc.ncattrs() else BRANCHES[0]
 
 
 def read_run(path: str | Path) -> xr.Dataset:

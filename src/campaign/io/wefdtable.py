@@ -79,8 +79,13 @@ def wefd_to_csv_text(ds: xr.Dataset) -> str:
     """One row per (amplitude, period_ratio, [branch,] probe), for spreadsheets."""
     table = ds[["eta_max_mean", "eta_max_std", "n_maxima"]].to_dataframe()
     per_point = ("regime", "model", "status", "validity", "fidelity_level", "bounds_broken")
-    labels = ds[[v for v in per_point if v in ds and ds[v].dims == ("amplitude", "period_ratio")]].to_dataframe()
-    table = table.join(labels, on=["amplitude", "period_ratio"])
+    point_dims = [("amplitude", "period_ratio")]
+    if "branch" in ds["eta_max_mean"].dims:
+        point_dims.append(("amplitude", "period_ratio", "branch"))
+    for dims in point_dims:  # labels per point (and per branch where they have one)
+        names = [v for v in per_point if v in ds and ds[v].dims == dims]
+        if names:
+            table = table.join(ds[names].to_dataframe()[names], on=list(dims))
     keep = [c for c in ("probe_x", "eta_max_mean", "eta_max_std", "n_maxima") + per_point if c in table]
     return table[keep].to_csv(float_format="%.8g")
 

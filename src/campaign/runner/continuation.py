@@ -10,7 +10,12 @@ the run's own ramp is 0). x, x' and x'' are continuous at the switch and at the 
 
 The continued run's fingerprint includes the predecessor's (``RunConfig.record``), so a changed
 predecessor changes every run continued from it; its run file records ``start_from_run`` (the
-predecessor's file name less ``.nc``), ``start_from_fingerprint`` and ``start_from_time``.
+predecessor's file name less ``.nc``), ``start_from_fingerprint``, ``start_from_time`` and
+``branch`` ("up" or "down": the sweep it belongs to).
+
+A run whose predecessor did not finish is not run: ``campaign run`` writes its run file (no
+samples) and status file with the status ``not_run_reason`` gives, so a chain of runs ends at a
+failed point with the reason, and every later point says it was not run.
 """
 
 from __future__ import annotations
@@ -24,7 +29,8 @@ from campaign.errors import InputError, RunFileError
 from campaign.io.runfile import read_end_state, read_run, scene_from_attrs, settings_from_attrs
 from campaign.scene import Sway
 
-__all__ = ["CONTINUATION_RAMP_PERIODS", "CONTINUABLE_MODELS", "continue_from", "start_attrs"]
+__all__ = ["CONTINUATION_RAMP_PERIODS", "CONTINUABLE_MODELS", "continue_from", "start_attrs", "predecessor_failure",
+           "not_run_reason"]
 
 CONTINUATION_RAMP_PERIODS = 2.0
 """Forcing periods of the ramp from the predecessor's sine to the new one, when the run sets none."""
@@ -78,8 +84,38 @@ def continue_from(config: RunConfig, path: str | Path) -> RunConfig:
     old = Sway(previous.sway.amplitude_ratio, previous.sway.period, phase=phase)
     new_sway = Sway(sway.amplitude_ratio, sway.period, ramp, phase=phase, previous=old)
     start = StartFrom(run_id=path.name[: -len(".nc")] if path.name.endswith(".nc") else path.name,
-                      fingerprint=str(attrs["fingerprint"]), time=end, state=state)
+                      fingerprint=str(attrs["fingerprint"]), time=end, state=state,
+                      branch=_branch(previous.sway, sway, str(attrs.get("branch", "from_rest"))))
     return replace(config, scene=replace(scene, sway=new_sway), start=start)
+
+
+def _branch(old: Sway, new: Sway, inherited: str) -> str:
+    """"up" or "down" by the forcing period, else by the amplitude; ``inherited`` when both are equal."""
+    for before, after in ((old.period, new.period), (old.amplitude_ratio, new.amplitude_ratio)):
+        if abs(after - before) > 1e-12 * max(abs(before), abs(after)):
+            return "up" if after > before else "down"
+    return inherited
+
+
+def predecessor_failure(path: str | Path) -> str | None:
+    """The status of the run file at ``path`` when that run did not finish ("ok"), else None.
+
+    A missing or unreadable file raises InputError naming --start-from.
+    """
+    try:
+        status = str(read_run(path).attrs["status"])
+    except RunFileError as exc:
+        raise InputError(_OPTION, str(path), str(exc)) from None
+    return None if status == "ok" else status
+
+
+def not_run_reason(path: str | Path, status: str) -> str:
+    """The status of a run that cannot start because its predecessor (``path``) ended with ``status``."""
+    name = Path(path).name
+    run_id = name[: -len(".nc")] if name.endswith(".nc") else name
+    if status.startswith("not run:"):
+        return f"not run: the chain ended before {run_id} ({status[len('not run: '):]})"
+    return f"not run: the run it continues, {run_id}, ended with: {status}"
 
 
 def start_attrs(config: RunConfig) -> dict[str, Any]:
@@ -90,4 +126,4 @@ def start_attrs(config: RunConfig) -> dict[str, Any]:
     return {"start_from_run": config.start.run_id, "start_from_fingerprint": config.start.fingerprint,
             "start_from_time": config.start.time,
             "start_from_period_ratio": prev.period / config.scene.natural_period(1),
-            "start_from_amplitude": prev.amplitude_ratio}
+            "start_from_amplitude": prev.amplitude_ratio, "branch": config.start.branch}

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from campaign.config import RunConfig, RunControls, build_run_config, settings_from_dict
 from campaign.errors import InputError, RunFileError
 from campaign.io.atomic import ensure_writable_folder
@@ -135,8 +137,11 @@ def _write_snapshots(config: RunConfig, out: Path, result: ModelOutput, vtk: boo
 
 def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None = None,
               progress: ProgressCallback | None = None, extra_attrs: dict[str, Any] | None = None,
-              stopping: Any = None) -> RunOutcome:
+              stopping: Any = None, not_run: str | None = None) -> RunOutcome:
     """Run ``config`` and write its outputs beside ``out`` (see the module docstring).
+
+    ``not_run`` (a status, "not run: ..."): run nothing and write a run file without samples and
+    a status file with that status (a chain point whose predecessor failed).
 
     ``extra_attrs`` (str/number values) are added to the run file's and status file's attributes:
     provenance that does not change the series, such as the automatic fidelity choice.
@@ -154,7 +159,10 @@ def run_scene(config: RunConfig, out: str | Path, controls: RunControls | None =
         from campaign.runner.adaptive import rule_for
 
         stopping = rule_for(config, stopping)
-    result = _run_model(config, out, controls, progress, stopping)
+    if not_run is not None:
+        result = ModelOutput(time=np.empty(0), eta=np.empty((len(config.scene.probes), 0)), status=not_run)
+    else:
+        result = _run_model(config, out, controls, progress, stopping)
     wall = float(result.attrs.pop("wall_time", _time.monotonic() - start))
     attrs = {
         "duration_periods": config.periods,
