@@ -1,7 +1,8 @@
-"""Session set-up shared by every test module."""
+"""Session set-up and fixtures shared by the test modules."""
 
 import os
 
+import numba
 import pytest
 
 
@@ -16,3 +17,14 @@ def _private_calibration_cache(tmp_path_factory):
         os.environ.pop("CAMPAIGN_CACHE_DIR", None)
     else:
         os.environ["CAMPAIGN_CACHE_DIR"] = previous
+
+
+@pytest.fixture
+def one_numba_thread():
+    """One numba thread for the test (small SPH runs waste time in parallel barriers on a shared
+    2-core machine); the caller's thread count is restored afterwards. Modules opt in with
+    ``pytestmark = pytest.mark.usefixtures("one_numba_thread")``."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)

@@ -16,7 +16,6 @@ compiles the kernels (about 20 s, paid once per session by whichever SPH test ru
 import functools
 import math
 
-import numba
 import numpy as np
 import pytest
 from scipy.optimize import curve_fit
@@ -45,13 +44,7 @@ tolerance 4 % (margin 2.0x). With the vicinity shifted in full: -6.64 % (-8.8 % 
 BROKEN = {"vicinity_shifting": "full"}
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """One numba thread (the runs are small); the caller's thread count is restored."""
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _settings(changes):

@@ -18,13 +18,7 @@ from campaign.sph.neighbours import strip_order
 N = 10
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """One numba thread: the shared 2-core box wastes time in parallel barriers on small runs."""
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def rest_scene():
@@ -34,23 +28,29 @@ def rest_scene():
 N_HYDRO = 20
 
 
-@pytest.fixture(scope="module")
-def hydrostatic():
-    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure sampled every 5 ms. One
-    numba thread while it runs (the function-scoped fixture is not active yet), restored after."""
+def _hydrostatic_run(t_end: float):
+    """The reference model at rest at N = 20 until ``t_end`` (s), pressure errors against
+    rho0 g (h - y) / (rho0 g h) sampled every 5 ms over the last 0.5 s, on one numba thread (a
+    module fixture runs before the function-scoped one_numba_thread), the thread count restored."""
     before = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
         sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
         start = sim.particles()
         errors = []
-        for t in np.arange(0.505, 1.0 + 1e-9, 0.005):
+        for t in np.arange(t_end - 0.495, t_end + 1e-9, 0.005):
             sim.advance(t)
             p = sim.particles()
             errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
     finally:
         numba.set_num_threads(before)
     return sim, start, np.array(errors)
+
+
+@pytest.fixture(scope="module")
+def hydrostatic():
+    """Reference model at rest, N = 20, 1 s (> 20 h/c0 = 0.35 s); pressure sampled every 5 ms."""
+    return _hydrostatic_run(1.0)
 
 
 def test_hydrostatic_pressure_level_and_drift(hydrostatic):
@@ -91,21 +91,9 @@ def test_particle_count_and_volume_conserved(hydrostatic):
 
 @pytest.fixture(scope="module")
 def hydrostatic_ten_seconds():
-    """sph-method.md 12.2 as the method asks: the reference model at rest, N = 20, 10 s (134 s wall on
-    one thread of the shared box); pressure averaged over the last 0.5 s."""
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        sim = Simulation(rest_scene(), SPHSettings.preset("reference", resolution=N_HYDRO), 0.005)
-        start = sim.particles()
-        errors = []
-        for t in np.arange(9.505, 10.0 + 1e-9, 0.005):
-            sim.advance(t)
-            p = sim.particles()
-            errors.append((p["p"] - 1000.0 * 9.81 * (0.35 - p["y"])) / (1000.0 * 9.81 * 0.35))
-    finally:
-        numba.set_num_threads(before)
-    return sim, start, np.array(errors)
+    """docs/solver.md 12.2 as the method asks: the reference model at rest, N = 20, 10 s (134 s wall
+    on one thread of the shared box); pressure over the last 0.5 s."""
+    return _hydrostatic_run(10.0)
 
 
 @pytest.mark.slow

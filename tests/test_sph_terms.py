@@ -1,7 +1,6 @@
 """Right-hand side on a lattice at rest in a (tilted) hydrostatic state: the renormalised density
 diffusion and the mirror ghosts keep it in equilibrium, the Molteni-Colagrossi variant does not."""
 
-import numba
 import numpy as np
 import pytest
 
@@ -17,12 +16,7 @@ N = 14
 RHO0 = 1000.0
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def evaluate_lattice(model, x, y, u, v, rho, mass, fx=0.0, fy=-9.81):
