@@ -1,9 +1,11 @@
 # Both branches of the first-mode resonance (docs/fidelity.md, "Both branches of the resonance"):
 # A/L = 0.01 and 0.03 across T/T1 = 0.90 ... 1.20, swept up and down with the modal model, each
 # point started from its neighbour's final state (campaign run --start-from) and stopped as soon
-# as its maxima are steady; the same grid from rest beside it. About a second per modal run.
+# as its maxima are steady; the same grid from rest beside it (about a second per modal run); and
+# the sweeps with SPH at a coarse N = 10 in steps of 0.02, hours on 2 cores (drop the region for
+# the modal study alone).
 #
-#   campaign sweep --configfile config/hysteresis.yaml --cores 2   # the two chains run side by side
+#   campaign sweep --configfile config/hysteresis.yaml --cores 2   # the chains run two side by side
 name: hysteresis
 periods: 300             # from rest: the full duration; a continued point: its longest
 transient_periods: 200   # from-rest WEFD window: the last 100 periods (continued points: their stop window)
@@ -18,6 +20,12 @@ regions:
     model: modal
     amplitude: [0.01, 0.03]
     period_ratio: "0.9:1.2:0.01"
+  - name: sph_sweep
+    model: sph
+    resolution: 10
+    amplitude: [0.01, 0.03]
+    period_ratio: "0.9:1.2:0.02"
+    continuation: both
 theory:
   models: [linear, duffing, modal]
   period_ratio: "0.85:1.25:0.005"

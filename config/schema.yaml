@@ -100,7 +100,7 @@ properties:
         amplitude: {$ref: "#/definitions/amplitude_axis"}
         period_ratio: {$ref: "#/definitions/period_axis"}
         continuation:
-          description: "none: every point from rest; up, down or both: sweeps along continuation_axis, each point started from the previous one's final state (campaign run --start-from) and stopped adaptively, the first from rest (model modal only)"
+          description: "none: every point from rest; up, down or both: sweeps along continuation_axis, each point started from the previous one's final state (campaign run --start-from) and stopped adaptively, the first from rest (models modal and sph)"
           enum: [none, up, down, both]
           default: none
         continuation_axis:

@@ -139,3 +139,21 @@ def test_up_and_down_sweeps_find_both_branches_where_the_duffing_theory_has_two(
     assert up[1.025] > 2 * down[1.025]
     for r in (1.015, 1.075):
         assert up[r] == pytest.approx(down[r], rel=0.01)
+
+
+def test_a_continued_sph_run_at_the_same_forcing_follows_its_predecessor(tmp_path):
+    """N = 8, one period, then one more continued from its end state (RUN.nc.end): the same series
+    as one run of two periods, up to rounding (the clock restarts at 0, the phase carries on)."""
+    from campaign.io.checkpoint import end_state_path
+
+    sph = {"model": "sph", "amplitude": 0.01, "period_ratio": 1.044, "resolution": 8, "samples_per_period": 20}
+    first, _ = _run(tmp_path, "first", periods=1.0, **sph)
+    assert end_state_path(first).is_file()
+    second, config = _run(tmp_path, "second", start=first, periods=1.0, ramp_periods=1.0, **sph)
+    whole, _ = _run(tmp_path, "whole", periods=2.0, **sph)
+    eta, ref = read_run(second)["eta"].values, read_run(whole)["eta"].values[:, 20:]
+    np.testing.assert_allclose(eta, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+    assert read_run(second).attrs["start_from_fingerprint"] == read_run(first).attrs["fingerprint"]
+    end_state_path(first).unlink()
+    with pytest.raises(InputError, match="holds no final state"):
+        continue_from(config, first)

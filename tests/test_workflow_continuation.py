@@ -59,8 +59,9 @@ def test_a_changed_point_changes_the_ids_of_its_chain_from_there_on_only():
 
 
 def test_continuation_is_checked_naming_the_key():
-    with pytest.raises(InputError, match=r"regions\[0\]\.continuation = 'both': needs fidelity fixed and model modal"):
-        expand_runs(_config(model="sph", resolution=8, numerics={}))
+    with pytest.raises(InputError, match=r"regions\[0\]\.continuation = 'both': needs fidelity fixed and model "
+                                         r"modal or sph"):
+        expand_runs(_config(model="linear"))
     with pytest.raises(InputError, match=r"regions\[0\]\.continuation = 'both': needs fidelity fixed"):
         expand_runs(_config(fidelity="auto"))
     with pytest.raises(InputError, match=r"regions\[0\]\.continuation = 'sideways': .*none, up, down"):
@@ -153,5 +154,6 @@ def test_dry_run_of_the_hysteresis_campaign_chains_its_sweeps(tmp_path):
     out = result.stdout + result.stderr
     runs = [int(line.split()[1]) for line in out.splitlines() if line.split()[:1] == ["run"]
             and len(line.split()) == 2 and line.split()[1].isdigit()]
-    # 2 amplitudes x 31 points from rest, and the up and down chains, whose first points are runs from rest
-    assert runs[0] == len({s.run_id for s in specs}) == 3 * 62 - 4
+    # modal: 2 amplitudes x 31 points from rest, and the up and down chains, whose first points are
+    # runs from rest; SPH: the up and down chains over 2 x 16 points
+    assert runs[0] == len({s.run_id for s in specs}) == 3 * 62 - 4 + 2 * 32

@@ -67,7 +67,8 @@ def register(subparsers) -> None:
     p.add_argument("--from", dest="from_run", type=Path, metavar="RUN.nc",
                    help="rerun the configuration recorded in a run file (other options override it)")
     p.add_argument("--start-from", type=Path, metavar="RUN.nc",
-                   help="start from the final state of a finished modal run of the same tank, probes and settings "
+                   help="start from the final state of a finished run (modal; SPH: its RUN.nc.end) of the same tank, "
+                        "probes and settings "
                         "(its configuration is the default of every other option); the sway ramps from its sine "
                         "to the new one over --ramp-periods (default 2) with x, dx/dt continuous")
     p.add_argument("--out", type=Path, required=True, metavar="RUN.nc", help="run file to write")

@@ -31,6 +31,7 @@ from campaign.io.atomic import write_atomic
 __all__ = [
     "Checkpoint",
     "checkpoint_path",
+    "end_state_path",
     "write_checkpoint",
     "read_checkpoint",
     "load_checkpoint_for",
@@ -51,6 +52,13 @@ class Checkpoint:
     state: dict[str, Any]
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     info: dict[str, Any] = field(default_factory=dict)
+
+
+def end_state_path(run_path: str | Path) -> Path:
+    """``RUN.nc`` -> ``RUN.nc.end``: an SPH run's final state (a checkpoint file), from which
+    ``campaign run --start-from RUN.nc`` continues it."""
+    run_path = Path(run_path)
+    return run_path.with_name(run_path.name + ".end")
 
 
 def checkpoint_path(run_path: str | Path) -> Path:

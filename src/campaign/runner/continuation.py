@@ -1,7 +1,9 @@
 """Continued runs (``campaign run --start-from RUN.nc``): start from another run's final state.
 
 The predecessor must be a finished ("ok") run of the same model, tank, gravity, probes and model
-settings, whose file holds its final state (modal: ``end_beta``, ``end_rate``). The tank's motion
+settings (SPH: the resolution among them), with its final state: modal, ``end_beta`` and
+``end_rate`` in its run file; SPH, the particles in ``RUN.nc.end`` beside it (a checkpoint file,
+campaign.io.checkpoint), which the run starts from with its clock at 0. The tank's motion
 carries on without a jump (docs/theory.md 3.5): the predecessor ends on its sine
 x = A0 sin(theta) with theta = omega0 t_end + phi0 (its start-up ramp finished), so the new run
 takes the phase phi = theta (mod 2 pi) and ramps from the old sine A0 sin(omega0 t + phi) to its
@@ -25,7 +27,8 @@ from pathlib import Path
 from typing import Any
 
 from campaign.config import RunConfig, StartFrom
-from campaign.errors import InputError, RunFileError
+from campaign.errors import CheckpointError, InputError, RunFileError
+from campaign.io.checkpoint import end_state_path, read_checkpoint
 from campaign.io.runfile import read_end_state, read_run, scene_from_attrs, settings_from_attrs
 from campaign.scene import Sway
 
@@ -35,8 +38,9 @@ __all__ = ["CONTINUATION_RAMP_PERIODS", "CONTINUABLE_MODELS", "continue_from", "
 CONTINUATION_RAMP_PERIODS = 2.0
 """Forcing periods of the ramp from the predecessor's sine to the new one, when the run sets none."""
 
-CONTINUABLE_MODELS = ("modal",)
-"""Models whose run files store a final state to continue from."""
+CONTINUABLE_MODELS = ("modal", "sph")
+"""Models whose runs store a final state to continue from (modal: in the run file; SPH: the
+particles in ``RUN.nc.end`` beside it)."""
 
 _OPTION = "--start-from"
 
@@ -71,7 +75,7 @@ def continue_from(config: RunConfig, path: str | Path) -> RunConfig:
     _same("probes", [(p.name, p.x) for p in scene.probes], [(p.name, p.x) for p in previous.probes], path)
     settings = settings_from_attrs(attrs)
     _same("model settings", config.settings.to_dict(), settings, path)
-    state = read_end_state(ds)
+    state = read_end_state(ds) if config.model == "modal" else _sph_end_state(path, attrs)
     if state is None or "fingerprint" not in attrs:
         raise InputError(_OPTION, str(path), "the run file holds no final state (written by an older campaign run?)")
     end = float(attrs["simulated_time"])
@@ -87,6 +91,21 @@ def continue_from(config: RunConfig, path: str | Path) -> RunConfig:
                       fingerprint=str(attrs["fingerprint"]), time=end, state=state,
                       branch=_branch(previous.sway, sway, str(attrs.get("branch", "from_rest"))))
     return replace(config, scene=replace(scene, sway=new_sway), start=start)
+
+
+def _sph_end_state(path: Path, attrs) -> dict[str, Any] | None:
+    """An SPH run's final particle state, ``{"sph": state}``, from ``RUN.nc.end`` (None without one)."""
+    end = end_state_path(path)
+    if not end.is_file():
+        return None
+    try:
+        found = read_checkpoint(end)
+    except CheckpointError as exc:
+        raise InputError(_OPTION, str(path), str(exc)) from None
+    if found.fingerprint != str(attrs.get("fingerprint")):
+        raise InputError(_OPTION, str(path), f"its final state {end.name} belongs to another run "
+                                             f"(fingerprint {found.fingerprint})")
+    return {"sph": found.state}
 
 
 def _branch(old: Sway, new: Sway, inherited: str) -> str:

@@ -23,7 +23,7 @@ import numpy as np
 from campaign.analysis.bounds import broke_a_bound, run_bounds
 from campaign.config import RunConfig, RunControls
 from campaign.errors import CheckpointError, SolverDivergence
-from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_for, write_checkpoint
+from campaign.io.checkpoint import Checkpoint, checkpoint_path, end_state_path, load_checkpoint_for, write_checkpoint
 from campaign.io.snapshots import PARTICLE_FIELDS
 from campaign.runner.models import ModelOutput, ProgressCallback, ProgressInfo
 
@@ -211,6 +211,9 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
             stopping: Any = None) -> ModelOutput:
     """Run the SPH solver to ``config.duration``, resuming from ``RUN.nc.ckpt`` when allowed.
 
+    A continued run (``config.start``) starts from its predecessor's final particles with the
+    clock at 0; a finished run writes its own final state to ``RUN.nc.end`` (io.checkpoint).
+
     A SolverDivergence ends the run with ``status`` set to its reason and the series up to then.
     ``stopping`` (a campaign.analysis.stopping.StoppingRule) ends it earlier once its answer has
     converged (campaign.runner.adaptive).
@@ -225,6 +228,10 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         wall_before = float(found.info.get("wall_time", 0.0))
         cpu_before = float(found.info.get("cpu_time", math.nan))
         log.info("resuming %s from its checkpoint at t = %.6g s (step %d)", out, sim.time, sim.steps)
+    elif config.start is not None:  # a continued run: the predecessor's particles, the clock at 0
+        sim = Simulation.from_state(config.scene, config.settings, config.output_interval, config.start.state["sph"])
+        sim.restart_clock()
+        snapshots, wall_before, cpu_before = [], 0.0, 0.0
     else:
         sim = Simulation(config.scene, config.settings, config.output_interval)
         snapshots, wall_before, cpu_before = [], 0.0, 0.0
@@ -257,6 +264,8 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         failure = {"failure_time": exc.time, "failure_step": exc.step, "failure_particle": exc.particle,
                    "failure_message": str(exc)}
         log.error("%s", exc)
+    if status == "ok":  # the final state, for runs continued from this one (--start-from)
+        write_checkpoint(end_state_path(out), config.fingerprint(), config.record(), sim.get_state())
     time, eta = sim.series()
     diagnostics = {k: np.asarray(v) for k, v in sim.diagnostics().items()}
     attrs = {

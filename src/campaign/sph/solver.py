@@ -227,6 +227,21 @@ class Simulation:
         m = self.model
         return int(np.count_nonzero((x < 0.0) | (x > m.length) | (y < 0.0) | (y > m.height)))
 
+    def restart_clock(self) -> None:
+        """Make the current state the start of a new run (a run continued from this one's end,
+        docs/theory.md 3.6): time, steps, the probe series, the diagnostics, the frame work and the
+        wall reflections start again from 0, with a first sample of this state at t = 0 s. The
+        particles, their masses and the integrator's carried rates are kept."""
+        self.time = 0.0
+        self.steps = 0
+        self._n_out = 0
+        self._series_t = []
+        self._series_eta = []
+        self._diag = {k: [] for k in DIAGNOSTICS}
+        self._work = 0.0
+        self._reflections = 0
+        self._sample()
+
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays, floats and ints only)."""
         x, y, u, v, rho = self._state
