@@ -1,6 +1,6 @@
 # The default campaign (make campaign): the reference grid A/L = 0.01, 0.03, T/T1 = 0.5 ... 1.6
 # with the nonlinear modal model at every point, two coarse SPH points at A/L = 0.01, and the
-# linear, Duffing and modal theory curves. Sized for <= 15 minutes on 2 cores (README: costs).
+# linear, Duffing and modal theory curves: about 8 minutes on a quiet 2-core machine (docs/accuracy.md: costs).
 name: default
 periods: 150             # forcing periods simulated (the paper's 300 s are ~240 periods at T1)
 transient_periods: 80    # WEFD window: the maxima of the last 70 periods (as in the paper: 80 skipped)
@@ -15,8 +15,8 @@ regions:
     model: sph
     amplitude: [0.01]
     period_ratio: [0.9, 1.1]
-    resolution: 12                 # N = h/dr: coarse (~1.2 wall s per simulated s on one core)
-    periods: 24                    # 27 and 33 simulated s: about 3 minutes of one core each
+    resolution: 12                 # N = h/dr: coarse (2.4 CPU s per simulated s, docs/accuracy.md)
+    periods: 24                    # 27 and 33 simulated s: 65 and 79 s of one core
     transient_periods: 14          # WEFD over the last 10 periods
 theory:
   models: [linear, duffing, modal]

@@ -145,8 +145,8 @@ def fig_cost(plt, studies: Path, out: Path) -> Path:
         ax.plot(*zip(*pts), marker=marker, ls="--", label=f"sph_throughput at rest, wall s, {threads} thread(s)")
     for r in costs:
         if r["source"].startswith("campaign run"):
-            ax.plot([int(r["resolution"])], [float(r["wall_s_per_sim_s"])], "k*", ms=10,
-                    label="default campaign SPH point, wall s")
+            ax.plot([int(r["resolution"])], [float(r["cpu_s_per_sim_s"])], "k*", ms=10,
+                    label="default campaign SPH point, CPU s")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xticks([10, 20, 40, 80, 160], ["10", "20", "40", "80", "160"])
