@@ -31,3 +31,12 @@ def test_campaign_run_refuses_what_the_schema_refuses(key, value):
     with pytest.raises(InputError, match=f"--{key.replace('_', '-')} = {value}"):
         build_run_config(options, None)
     build_run_config({**options, key: value / 1.01}, None)
+
+
+@pytest.mark.parametrize("option, value", [("--amplitude", "0.31"), ("--period-ratio", "10.5")])
+def test_campaign_fidelity_has_the_same_bounds(option, value, capsys):
+    from campaign.cli import main
+
+    args = {"--amplitude": "0.01", "--period-ratio": "1.5", option: value}
+    assert main(["fidelity", *[w for kv in args.items() for w in kv]]) == 2
+    assert f"{option} = {value}" in capsys.readouterr().err

@@ -13,6 +13,7 @@ import json
 from dataclasses import replace
 
 from campaign.cli.options import nonnegative_float, positive_float, integer_in
+from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX
 from campaign.errors import InputError
 from campaign.fidelity import AUTO, DEFAULT_THRESHOLDS, LEVEL_NAMES, choose, levels_up_to
 from campaign.fidelity.physics import recommend_sph
@@ -26,8 +27,10 @@ __all__ = ["register"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("fidelity", help=COMMANDS["fidelity"],
                               description=__doc__.split("\n\n")[0])
-    p.add_argument("--amplitude", type=nonnegative_float, required=True, help="sway amplitude A/L")
-    p.add_argument("--period-ratio", type=positive_float, required=True, help="sway period T/T1")
+    p.add_argument("--amplitude", type=nonnegative_float, required=True,
+                   help=f"sway amplitude A/L (0 ... {AMPLITUDE_MAX:g}, as campaign run)")
+    p.add_argument("--period-ratio", type=positive_float, required=True,
+                   help=f"sway period T/T1 (0 < T/T1 <= {PERIOD_RATIO_MAX:g}, as campaign run)")
     p.add_argument("--fill-depth", type=positive_float, default=0.35, help="still-water depth h (m; default 0.35)")
     p.add_argument("--tank-length", type=positive_float, default=1.0, help="tank length L (m; default 1.0)")
     p.add_argument("--tank-height", type=positive_float, default=1.0, help="tank height (m; default 1.0)")
@@ -47,6 +50,11 @@ def register(subparsers) -> None:
 def main(args: argparse.Namespace) -> int:
     if args.damping >= 1:
         raise InputError("--damping", args.damping, "must be a damping ratio 0 < xi < 1")
+    if args.amplitude > AMPLITUDE_MAX:
+        raise InputError("--amplitude", args.amplitude, f"must be a finite number in [0, {AMPLITUDE_MAX:g}] (as campaign run)")
+    if args.period_ratio > PERIOD_RATIO_MAX:
+        raise InputError("--period-ratio", args.period_ratio,
+                         f"must be a finite number in (0, {PERIOD_RATIO_MAX:g}] (as campaign run)")
     tank = Tank(length=args.tank_length, height=args.tank_height, fill_depth=args.fill_depth)
     scene = Scene.from_ratios(args.amplitude, args.period_ratio, tank=tank, gravity=args.gravity)
     thresholds = replace(DEFAULT_THRESHOLDS, damping=args.damping)
