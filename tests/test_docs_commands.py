@@ -224,3 +224,13 @@ def test_documented_commands_work(block, tmp_path):
                               timeout=COMMAND_TIMEOUT)
         assert done.returncode == 0, f"{where}: exit {done.returncode}\n{(done.stdout + done.stderr)[-3000:]}"
     shutil.rmtree(work, ignore_errors=True)
+
+
+def test_the_readme_shows_config_example_as_it_is():
+    """The campaign file the README walks through is config/example.yaml (comments aside)."""
+    import yaml
+
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    shown = re.search(r"`config/example.yaml` is a complete campaign file.*?```yaml\n(.*?)```", text, re.S)
+    assert shown, "the README's example campaign block is missing"
+    assert yaml.safe_load(shown.group(1)) == yaml.safe_load((REPO / "config" / "example.yaml").read_text())
