@@ -25,13 +25,13 @@ def _case_specs():
 CASES = {spec.run_id: spec for spec in _case_specs()}
 WEFD_TABLES = [f"{RESULTS}/wefd/{name}.nc" for name in REGIONS]
 THEORY_TABLES = [f"{RESULTS}/theory/{name}.nc" for name in THEORY_MODELS]
-REPORT_FILES = (
+FIGURE_FILES = (
     [f"{RESULTS}/figures/wefd-A{a}.png" for a in FIGURE_AMPLITUDES]
     + [f"{RESULTS}/figures/signals-{i}.png" for i in CASES]
     + [f"{RESULTS}/figures/phase-{i}.png" for i in CASES]
     + [f"{RESULTS}/figures/snapshot-{i}.png" for i, s in CASES.items() if s.model == "sph"]
-    + [f"{RESULTS}/summary.html"]
 )
+REPORT_FILES = FIGURE_FILES + [f"{RESULTS}/summary.html"]
 
 
 def _scene_params():
@@ -145,6 +145,9 @@ rule summary:
         status=[path for paths in STATUS_FILES.values() for path in paths],
         tables=WEFD_TABLES,
         theory=THEORY_TABLES,
+        # the figures too: the page's wall time per rule then covers every job of the campaign,
+        # whatever order the jobs ran in (on a cluster the figures often finish first)
+        figures=FIGURE_FILES,
     output:
         report(f"{RESULTS}/summary.html", caption="../report/summary.rst", category="Summary"),
     log:
