@@ -1,5 +1,6 @@
 """`snakemake -n` on every shipped config; bad configs stop before any job with key, value, range."""
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -75,5 +76,8 @@ def test_slurm_profile_uses_only_snakemake_options():
     profile = yaml.safe_load((REPO / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
     assert profile["executor"] == "slurm" and profile["keep-going"] is True and profile["retries"] >= 1
     help_text = subprocess.run([sys.executable, "-m", "snakemake", "--help"], capture_output=True, text=True).stdout
+    plugin = importlib.util.find_spec("snakemake_executor_plugin_slurm") is not None
     for key in profile:
+        if key.startswith("slurm-") and not plugin:
+            continue  # a setting of the SLURM executor plugin (the cluster extra), absent here
         assert f"--{key}" in help_text, key

@@ -11,6 +11,11 @@ keep-going: true               # a failed job does not stop the other runs
 rerun-incomplete: true         # a job killed by the scheduler (time limit, preemption) reruns ...
 retries: 2                     # ... up to twice; campaign run resumes from its checkpoint
 printshellcmds: true
+# Job states from squeue, not sacct: sacct reports a cancelled job as "CANCELLED by <uid>", which
+# the plugin (2.8) does not take for a failure, so a job cancelled by scancel (the user, an admin)
+# left the workflow waiting for ever; squeue says "CANCELLED" and the retry goes out. The plugin
+# itself falls back to sacct where the cluster's MinJobAge is under 120 s.
+slurm-status-command: squeue
 rerun-triggers: [mtime, params, input, software-env]   # not code: run ids name every setting
 default-resources:
   # slurm_partition: "compute"  # your partition
