@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: campaign readme-figure test test-all bench lint clean-venv docs docs-figures
+.PHONY: campaign readme-figure test test-all test-cluster bench lint clean-venv docs docs-figures
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,17 @@ test: $(STAMP)
 test-all: $(STAMP)
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
+
+## the SLURM profile on a real one-node SLURM that the test starts and stops (tests/cluster/):
+## needs root and apt-get (installs munge, MariaDB and SLURM from Debian, and the '.[cluster]' extra)
+test-cluster: $(STAMP)
+	@test "$$(id -u)" = 0 || { echo "test-cluster: needs root (it installs Debian packages and runs the SLURM daemons as root)"; exit 1; }
+	@command -v apt-get > /dev/null || { echo "test-cluster: needs apt-get (Debian) to install munge, MariaDB and SLURM"; exit 1; }
+	@{ DEBIAN_FRONTEND=noninteractive apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q \
+	    --no-install-recommends munge mariadb-server slurmdbd slurmctld slurmd slurm-client; } > $(VENV)/apt-cluster.log 2>&1 \
+	    || { echo "test-cluster: apt-get could not install munge, MariaDB and SLURM (see $(VENV)/apt-cluster.log)"; exit 1; }
+	$(BIN)/python -m pip install --quiet -e '.[cluster]'
+	$(BIN)/python -m pytest -m cluster -q -p no:cacheprovider tests/cluster
 
 ## benchmark scripts: they print figures, they assert nothing
 bench: $(STAMP)
