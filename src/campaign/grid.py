@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping
 
 from campaign.config import StartFrom, build_run_config
-from campaign.errors import CampaignError, InputError
+from campaign.errors import InputError
 
 __all__ = [
     "CONTINUATIONS",
@@ -207,14 +207,27 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
                 run_numerics = numerics
                 if fidelity == "auto":  # the point's model and, for SPH, its advised terms
                     values, run_numerics, _ = auto_run_options(values, numerics)
-                run = build_run_config(values, run_numerics)
             except InputError as exc:
-                raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
+                raise _in_region(key, exc) from None
+            run = _run_config(key, values, run_numerics)
             yield RunSpec(
                 region=region["name"], model=run.model, amplitude=amplitude, period_ratio=ratio,
                 options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
                 fidelity=fidelity, ceiling=model if fidelity == "auto" else "", config=run,
             )
+
+
+def _in_region(key: str, exc: InputError) -> InputError:
+    """``exc`` of one point's configuration named under its region's key (``regions[0] (amplitude)``)."""
+    return InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed)
+
+
+def _run_config(key: str, values: Mapping[str, Any], numerics: Mapping[str, Any]):
+    """``campaign run``'s configuration of one point of region ``key``; its InputError named under the region."""
+    try:
+        return build_run_config(values, numerics)
+    except InputError as exc:
+        raise _in_region(key, exc) from None
 
 
 def _chains(key: str, region: Mapping[str, Any], model: str, options: dict[str, Any], numerics: Mapping[str, Any],
@@ -240,10 +253,7 @@ def _chains(key: str, region: Mapping[str, Any], model: str, options: dict[str, 
                 amplitude, ratio = (fixed, value) if axis == "period_ratio" else (value, fixed)
                 run_options = options if previous is None else continued_options
                 values = {"model": model, "amplitude": float(amplitude), "period_ratio": float(ratio), **run_options}
-                try:
-                    run = build_run_config(values, numerics)
-                except InputError as exc:
-                    raise InputError(f"{key} ({exc.field.lstrip('-')})", exc.value, exc.allowed) from None
+                run = _run_config(key, values, numerics)
                 if previous is not None:
                     run = replace(run, start=StartFrom(run_id=previous.run_id, fingerprint=previous.fingerprint,
                                                        time=math.nan, branch=direction))
@@ -292,12 +302,11 @@ def default_runtime_minutes(spec: RunSpec, threads: int) -> int:
     """
     if spec.model != "sph" or spec.config is None:
         return NON_SPH_RUNTIME_MINUTES
-    from campaign.runner.cost import estimate_sph_cost, throughput_for
+    from campaign.runner.cost import estimate_on_this_machine
 
-    try:
-        cost = estimate_sph_cost(spec.config, throughput_for(spec.config, threads))
-    except CampaignError as exc:  # the settings fail at the calibration's N: the run will fail and say why
-        log.warning("%s: no cost estimate (%s); runtime %d min", spec.run_id, exc, NON_SPH_RUNTIME_MINUTES)
+    cost, reason = estimate_on_this_machine(spec.config, threads)
+    if cost is None:
+        log.warning("%s: no cost estimate (%s); runtime %d min", spec.run_id, reason, NON_SPH_RUNTIME_MINUTES)
         return NON_SPH_RUNTIME_MINUTES
     return int(math.ceil(RUNTIME_MARGIN * cost.wall_seconds / 60.0)) + RUNTIME_SLACK_MINUTES
 

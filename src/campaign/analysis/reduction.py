@@ -59,7 +59,7 @@ from campaign.analysis.wefd import (
 from campaign.analysis.window import DEFAULT_TRANSIENT_PERIODS
 from campaign.errors import CampaignError, InputError, RunFileError, WindowError
 from campaign.io import build_wefd_dataset, read_run, write_wefd
-from campaign.io.runfile import BRANCHES, REQUIRED_RUN_ATTRS, run_file_branch, run_file_model
+from campaign.io.runfile import BRANCHES, REQUIRED_RUN_ATTRS, run_file_header
 
 __all__ = ["BATCH_FILES", "SCHEDULERS", "collect_run_files", "reduce_campaign", "reduce_campaign_loop"]
 
@@ -91,28 +91,33 @@ def collect_run_files(paths: Iterable[str | Path], model: str | None = None) -> 
     is read here, so a missing file, a file that is not netCDF anywhere, or a netCDF file given by
     name that is not a run file stops with one line naming it before any reduction starts.
     """
-    found: list[tuple[Path, str]] = []
+    return [f for f, _ in _run_headers(paths, model)]
+
+
+def _run_headers(paths: Iterable[str | Path], model: str | None) -> list[tuple[Path, tuple[str, str]]]:
+    """``collect_run_files``'s files (in order) with their (model, branch), each header read once."""
+    found: list[tuple[Path, tuple[str, str]]] = []
     for p in map(Path, paths):
         if p.is_dir():
             for f in sorted(p.rglob("*.nc")):
-                if not f.name.endswith(".snap.nc") and (kind := run_file_model(f)) is not None:
-                    found.append((f, kind))
+                if not f.name.endswith(".snap.nc") and (header := run_file_header(f)) is not None:
+                    found.append((f, header))
         elif p.is_file():
-            kind = run_file_model(p)
-            if kind is None:
+            header = run_file_header(p)
+            if header is None:
                 raise RunFileError(f"{p} is netCDF but not a run file: it has no 'model' attribute")
-            found.append((p, kind))
+            found.append((p, header))
         else:
             raise InputError("RUN", str(p), "no such file or folder")
     if not found:
         raise InputError("RUN", [str(p) for p in paths], "no run files (*.nc) found")
-    if model is None:
-        return [f for f, _ in found]
-    files = [f for f, kind in found if kind == model]
-    if not files:
-        held = ", ".join(sorted({kind for _, kind in found}))
-        raise InputError("--model", model, f"no run file of this model among {len(found)} (they hold: {held})")
-    return files
+    if model is not None:
+        kept = [(f, h) for f, h in found if h[0] == model]
+        if not kept:
+            held = ", ".join(sorted({h[0] for _, h in found}))
+            raise InputError("--model", model, f"no run file of this model among {len(found)} (they hold: {held})")
+        found = kept
+    return found
 
 
 def _check_options(transient_periods: float, method: str, scheduler: str, workers: int) -> None:
@@ -197,7 +202,7 @@ def _diagnose(seen: list[tuple[str, float, float, tuple]]) -> None:
     for source, amplitude, ratio, _ in seen:
         other = points.setdefault((amplitude, ratio), source)
         if other != source:
-            models = sorted({run_file_model(other), run_file_model(source)})
+            models = sorted({run_file_header(other)[0], run_file_header(source)[0]})
             advice = (f"they are runs of {' and '.join(models)}: reduce one model at a time (--model {models[0]})"
                       if len(models) > 1 else "one file per grid point")
             raise RunFileError(f"run files {other} and {source} both hold A/L = {amplitude:g}, "
@@ -396,7 +401,7 @@ def reduce_campaign(
     _check_options(transient_periods, method, scheduler, workers)
     if not (isinstance(batch_files, int) and batch_files >= 1):
         raise InputError("batch_files", batch_files, "must be an integer >= 1")
-    files = collect_run_files(paths, model)
+    headers = _run_headers(paths, model)
 
     def reduce_group(group: list[Path]) -> xr.Dataset:
         prep = _Preprocess(transient_periods, method, probe, thresholds)
@@ -406,7 +411,7 @@ def reduce_campaign(
         combined = _grid(batches, prep.seen[0][3], len(group))
         return _table(combined, table_attrs(transient_periods, method, probe, thresholds))
 
-    table = _by_branch(files, reduce_group)
+    table = _by_branch(headers, reduce_group)
     if out is not None:
         write_wefd(table, out, csv=csv)
     return table
@@ -425,8 +430,8 @@ def reduce_campaign_loop(
 ) -> xr.Dataset:
     """``reduce_campaign`` one file after the other with ``read_run`` + ``reduce_run``, no dask."""
     _check_options(transient_periods, method, "synchronous", 1)
-    files = collect_run_files(paths, model)
-    table = _by_branch(files, lambda group: _loop_group(group, transient_periods, method, probe, thresholds))
+    table = _by_branch(_run_headers(paths, model),
+                       lambda group: _loop_group(group, transient_periods, method, probe, thresholds))
     if out is not None:
         write_wefd(table, out, csv=csv)
     return table
@@ -457,14 +462,16 @@ NOT_RUN = "not run"
 """Status of a (point, branch) of a branch table that no run file holds (the chain ended before it)."""
 
 
-def _by_branch(files: list[Path], reduce_group) -> xr.Dataset:
-    """``reduce_group(files)``, or, when some runs were continued (run-file ``branch`` up or down), one
+def _by_branch(headers: list[tuple[Path, tuple[str, str]]], reduce_group) -> xr.Dataset:
+    """``reduce_group(files)`` of the files of ``headers`` (``_run_headers``), or, when some runs were
+    continued (run-file ``branch`` up or down), one
     table per branch stacked along a ``branch`` dimension (BRANCHES order) on the union of their
     grids: each branch's runs must fill their own grid; a point a branch lacks is NaN with the status
     NOT_RUN."""
+    files = [f for f, _ in headers]
     groups: dict[str, list[Path]] = {}
-    for f in files:
-        groups.setdefault(run_file_branch(f), []).append(f)
+    for f, (_, branch) in headers:
+        groups.setdefault(branch, []).append(f)
     unknown = set(groups) - set(BRANCHES)
     if unknown:
         raise RunFileError(f"run file {groups[sorted(unknown)[0]][0]} has branch {sorted(unknown)[0]!r}: "

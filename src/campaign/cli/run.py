@@ -17,7 +17,7 @@ import yaml
 
 from campaign.config import MODELS, RUN_DEFAULTS, SCENE_DEFAULTS, build_run_config, build_run_controls, read_numerics
 from campaign.config.run import AMPLITUDE_MAX, PERIOD_RATIO_MAX, PERIODS_MAX
-from campaign.errors import CampaignError, InputError
+from campaign.errors import InputError
 from campaign.runner import STOP, RunInterrupted, config_from_run_file, continue_from, run_scene
 from campaign.runner.continuation import CONTINUATION_RAMP_PERIODS, not_run_reason, predecessor_failure
 from campaign.cli import COMMANDS
@@ -197,15 +197,14 @@ def _sph_estimate(config, threads: int | None, quiet: bool) -> dict:
     import numba
 
     from campaign.runner import apply_threads
-    from campaign.runner.cost import estimate_sph_cost, throughput_for
+    from campaign.runner.cost import estimate_on_this_machine
 
     apply_threads(threads)
     used = numba.get_num_threads()
-    try:
-        cost = estimate_sph_cost(config, throughput_for(config, used))
-    except CampaignError as exc:  # the settings fail at the calibration's N too: the run will say why
+    cost, reason = estimate_on_this_machine(config, used)
+    if cost is None:
         if not quiet:
-            print(f"campaign run: no cost estimate: the calibration run stopped ({exc})", file=sys.stderr)
+            print(f"campaign run: no cost estimate: the calibration run stopped ({reason})", file=sys.stderr)
         return {}
     if not quiet:
         print(f"campaign run: {cost.summary(config.settings.resolution, used)}", file=sys.stderr)

@@ -6,7 +6,7 @@ snapshots (netCDF and VTK) and run status files.
 
 from campaign.io.atomic import atomic_path, ensure_writable_folder, write_atomic
 from campaign.io.checkpoint import Checkpoint, checkpoint_path, load_checkpoint_for, read_checkpoint, write_checkpoint
-from campaign.io.runfile import build_run_dataset, read_run, run_file_model, write_netcdf
+from campaign.io.runfile import build_run_dataset, read_run, run_file_header, write_netcdf
 from campaign.io.snapshots import (
     build_snapshot_dataset,
     read_snapshots,
@@ -30,7 +30,7 @@ __all__ = [
     "write_checkpoint",
     "build_run_dataset",
     "read_run",
-    "run_file_model",
+    "run_file_header",
     "write_netcdf",
     "build_snapshot_dataset",
     "read_snapshots",

@@ -45,8 +45,7 @@ __all__ = [
     "write_netcdf",
     "load_netcdf",
     "read_run",
-    "run_file_model",
-    "run_file_branch",
+    "run_file_header",
     "BRANCHES",
 ]
 
@@ -318,9 +317,10 @@ def load_netcdf(path: Path, kind: str) -> xr.Dataset:
         raise RunFileError(f"{kind} {path} cannot be read as netCDF: {exc}") from exc
 
 
-def run_file_model(path: str | Path) -> str | None:
-    """The ``model`` attribute of the netCDF file at ``path`` (its header only), or None for a netCDF
-    file without one (another product, such as a WEFD or theory table: not a run file).
+def run_file_header(path: str | Path) -> tuple[str, str] | None:
+    """(``model``, ``branch``) of the run file at ``path``, from its header only (``branch``
+    "from_rest" without one), or None for a netCDF file without a ``model`` attribute (another
+    product, such as a WEFD or theory table: not a run file).
 
     Raises RunFileError naming the file when it does not exist or is not netCDF (a text file, a
     truncated write).
@@ -332,18 +332,13 @@ def run_file_model(path: str | Path) -> str | None:
         raise RunFileError(f"run file {path} does not exist")
     try:
         with netCDF4.Dataset(path, "r") as nc:
-            model = nc.getncattr("model") if "model" in nc.ncattrs() else None
+            names = nc.ncattrs()
+            if "model" not in names:
+                return None
+            branch = str(nc.getncattr("branch")) if "branch" in names else BRANCHES[0]
+            return str(nc.getncattr("model")), branch
     except OSError as exc:
         raise RunFileError(f"{path} is not a netCDF run file ({exc.strerror or exc})") from None
-    return None if model is None else str(model)
-
-
-def run_file_branch(path: str | Path) -> str:
-    """The ``branch`` attribute of a run file (its header only; "from_rest" without one)."""
-    import netCDF4
-
-    with netCDF4.Dataset(Path(path), "r") as nc:
-        return str(nc.getncattr("branch")) if "branch" in nc.ncattrs() else BRANCHES[0]
 
 
 def read_run(path: str | Path) -> xr.Dataset:

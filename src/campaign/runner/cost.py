@@ -34,10 +34,11 @@ from pathlib import Path
 from typing import Any
 
 from campaign import __version__
+from campaign.errors import CampaignError
 from campaign.io.atomic import write_atomic
 
 __all__ = ["Throughput", "SPHCost", "CALIBRATION_RESOLUTIONS", "cache_file", "calibrate", "throughput_for",
-           "steps_per_interval", "estimate_sph_cost", "format_duration"]
+           "steps_per_interval", "estimate_sph_cost", "estimate_on_this_machine", "format_duration"]
 
 log = logging.getLogger(__name__)
 
@@ -224,3 +225,13 @@ def estimate_sph_cost(config, throughput: Throughput, from_time: float = 0.0) ->
     remaining = max(config.n_samples - 1 - int(math.floor(from_time / config.output_interval + 1e-9)), 0)
     steps = remaining * steps_per_interval(dt, config.output_interval)
     return SPHCost(particles, dt, steps, steps * throughput.step_seconds(particles), throughput)
+
+
+def estimate_on_this_machine(config, threads: int) -> tuple[SPHCost | None, str]:
+    """(the estimate of ``config`` on ``threads`` threads with this machine's cached calibration,
+    "") or, when the calibration itself stops (settings that fail at its N too: the run will fail
+    and say why), (None, the reason)."""
+    try:
+        return estimate_sph_cost(config, throughput_for(config, threads)), ""
+    except CampaignError as exc:
+        return None, str(exc)
