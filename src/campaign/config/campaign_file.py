@@ -19,7 +19,7 @@ import yaml
 
 from campaign.errors import InputError
 
-__all__ = ["load_schema", "load_campaign_file", "check_campaign_config", "config_key", "results_folder"]
+__all__ = ["load_schema", "load_campaign_file", "check_campaign_config", "config_key", "resolve_ref", "results_folder"]
 
 
 def load_schema(path: str | Path) -> dict[str, Any]:
@@ -51,14 +51,25 @@ def config_key(path) -> str:
     return out or "<config>"
 
 
-def _resolve(schema: Mapping[str, Any], root: Mapping[str, Any]) -> Mapping[str, Any]:
-    ref = schema.get("$ref")
-    if isinstance(ref, str) and ref.startswith("#/"):
-        node: Any = root
+def resolve_ref(node: Mapping[str, Any], root: Mapping[str, Any]) -> dict[str, Any]:
+    """``node`` with its local ``$ref`` followed (recursively); keys beside ``$ref`` win."""
+    seen: list[str] = []
+    out = dict(node)
+    while isinstance(out.get("$ref"), str):
+        ref = out.pop("$ref")
+        if not ref.startswith("#/"):
+            raise InputError("$ref", ref, "only references inside the schema (#/...) are supported")
+        if ref in seen:
+            raise InputError("$ref", ref, "circular reference")
+        seen.append(ref)
+        target: Any = root
         for part in ref[2:].split("/"):
-            node = node[part]
-        return {**node, **{k: v for k, v in schema.items() if k != "$ref"}}
-    return schema
+            part = part.replace("~1", "/").replace("~0", "~")
+            if not isinstance(target, Mapping) or part not in target:
+                raise InputError("$ref", ref, "points to nothing in the schema")
+            target = target[part]
+        out = {**target, **out}
+    return out
 
 
 def _description(root: Mapping[str, Any], path) -> str:
@@ -66,12 +77,12 @@ def _description(root: Mapping[str, Any], path) -> str:
     node: Mapping[str, Any] = root
     found = ""
     for part in path:
-        node = _resolve(node, root)
+        node = resolve_ref(node, root)
         if isinstance(part, int):
             node = node.get("items", {})
         else:
             node = node.get("properties", {}).get(part, {})
-        node = _resolve(node, root)
+        node = resolve_ref(node, root)
         found = node.get("description", found)
     return found
 

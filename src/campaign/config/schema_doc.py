@@ -32,7 +32,7 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
-from campaign.config.campaign_file import load_schema
+from campaign.config.campaign_file import load_schema, resolve_ref as _resolve
 from campaign.errors import InputError
 
 __all__ = [
@@ -82,27 +82,6 @@ class Section:
     summary: str
     description: str
     rows: tuple[KeyRow, ...]
-
-
-def _resolve(node: Mapping[str, Any], root: Mapping[str, Any]) -> dict[str, Any]:
-    """``node`` with its local ``$ref`` followed (recursively); keys beside ``$ref`` win."""
-    seen: list[str] = []
-    out = dict(node)
-    while isinstance(out.get("$ref"), str):
-        ref = out.pop("$ref")
-        if not ref.startswith("#/"):
-            raise InputError("$ref", ref, "only references inside the schema (#/...) are supported")
-        if ref in seen:
-            raise InputError("$ref", ref, "circular reference")
-        seen.append(ref)
-        target: Any = root
-        for part in ref[2:].split("/"):
-            part = part.replace("~1", "/").replace("~0", "~")
-            if not isinstance(target, Mapping) or part not in target:
-                raise InputError("$ref", ref, "points to nothing in the schema")
-            target = target[part]
-        out = {**target, **out}
-    return out
 
 
 def _literal(value: Any) -> str:
