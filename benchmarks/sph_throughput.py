@@ -12,7 +12,10 @@ their combined throughput against one run (how a campaign uses two cores). ``--v
 (repeatable) measures settings over the preset, such as a shifting law, against the first variant
 (default ``{}``, the preset itself): with ``--repeat K`` the variants run alternately K times in this
 one invocation, and a summary line per variant gives the median particle-steps/s and its ratio to
-the first variant's median (a noisy shared host moves both alike).
+the first variant's median (a noisy shared host moves both alike). The variant key
+``"energy_budget": false`` is not a setting: it runs the solver without the term-resolved energy
+budget (sph.budget, on by default), so ``--variant '{}' --variant '{"energy_budget": false}'``
+measures the budget's cost.
 
     python benchmarks/sph_throughput.py
     python benchmarks/sph_throughput.py --settings reference --resolution 40 --threads 1 --steps 200 --json
@@ -56,7 +59,6 @@ import json
 import multiprocessing as mp
 import sys
 import time
-from dataclasses import fields
 
 import numpy as np
 
@@ -71,12 +73,13 @@ def measure(settings_name: str, resolution: int, threads: int, steps: int, warmu
     from campaign.scene import Scene
     from campaign.sph import Simulation, SPHSettings
     from campaign.sph.integrators import INTEGRATORS
-    from campaign.sph.rates import Rates
 
     numba.set_num_threads(threads)
     scene = Scene.from_ratios(0.01, 1.044)
-    settings = SPHSettings.preset(settings_name, resolution=resolution, **(variant or {}))
-    sim = Simulation(scene, settings, output_interval=scene.sway.period / 100.0)
+    fields_over_preset = dict(variant or {})
+    budget = bool(fields_over_preset.pop("energy_budget", True))
+    settings = SPHSettings.preset(settings_name, resolution=resolution, **fields_over_preset)
+    sim = Simulation(scene, settings, output_interval=scene.sway.period / 100.0, energy_budget=budget)
     for _ in range(warmup):
         sim.step()
     if spinup > 0:
@@ -103,7 +106,7 @@ def measure(settings_name: str, resolution: int, threads: int, steps: int, warmu
     held = (
         6 * 8 * n  # state and mass
         + 15 * 8 * (n + ng)  # fluid-then-ghost work arrays of one evaluation
-        + kept_rates * len(fields(Rates)) * 8 * n  # rates kept by the integrator (8-byte arrays)
+        + kept_rates * sum(a.nbytes for a in sim._system.last_rates.as_dict().values())  # rates the integrator keeps
         + 5 * 8 * n  # stage state
         + nl.nbr.nbytes + nl.start.nbytes + nl.parent.nbytes + 2 * ng + 2 * 8 * n  # lists, built positions
     )

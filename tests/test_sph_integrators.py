@@ -42,7 +42,7 @@ def run(name, dt, t_end=2.0):
     state = (np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([OMEGA]), np.array([5.0]))
     t = 0.0
     for _ in range(int(round(t_end / dt))):
-        state, used, _, _ = integ.step(system, state, t)
+        state, used, _, _, _ = integ.step(system, state, t)
         t += used
     exact = (math.cos(OMEGA * t), math.sin(OMEGA * t), -OMEGA * math.sin(OMEGA * t), OMEGA * math.cos(OMEGA * t))
     err = max(abs(state[k][0] - exact[k]) for k in range(4))
@@ -71,7 +71,7 @@ def test_verlet_is_stable_below_omega_dt_2_and_rk4_below_2p8():
         system = Oscillator(z / OMEGA)
         state = (np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([0.0]), np.array([0.0]))
         for _ in range(300):
-            state, _, _, _ = integ.step(system, state, 0.0)
+            state, _, _, _, _ = integ.step(system, state, 0.0)
         return abs(state[0][0]) + abs(state[2][0]) / OMEGA
 
     assert amplitude("verlet", 1.95) < 3.0 and amplitude("verlet", 2.05) > 1e3
@@ -94,8 +94,8 @@ def test_mirroring_a_particle_mid_run_mirrors_the_rest_of_its_path(name):
         if k == 7:
             b[0][0], b[2][0] = -b[0][0], -b[2][0]
             mirrored.mirror(np.array([1, 0], np.int8))
-        a, dt, _, _ = plain.step(system, a, t)
-        b, _, _, _ = mirrored.step(system, b, t)
+        a, dt, _, _, _ = plain.step(system, a, t)
+        b, _, _, _, _ = mirrored.step(system, b, t)
         t += dt
     assert b[0][0] == -a[0][0] and b[2][0] == -a[2][0]
     assert b[1][0] == a[1][0] and b[3][0] == a[3][0]
@@ -122,7 +122,7 @@ def test_the_step_mass_rate_has_the_weights_of_the_positions(name):
     mass = np.array([3.0])
     t = 0.0
     for _ in range(200):
-        state, dt, _, mass_rate = integ.step(system, state, t)
+        state, dt, _, mass_rate, _ = integ.step(system, state, t)
         mass = mass + dt * mass_rate
         t += dt
     assert abs(state[0][0] - 1.0) > 0.1  # it moved

@@ -25,7 +25,8 @@ def evaluate_lattice(model, x, y, u, v, rho, mass, fx=0.0, fy=-9.81):
     nl.rebuild(x, y)
     out = Rates.empty(x.size)
     evaluate(x, y, u, v, rho, mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy, model.prm, model.sw, MODE_ALL,
-             out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax, out.nudmax, out.dm)
+             out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax, out.nudmax, out.dm,
+             out.tu, out.tv, out.trho)
     return out
 
 

@@ -37,6 +37,8 @@ sph:
   van_driest_a: 26.0
   # ghost velocity of the Smagorinsky strain (docs/solver.md 4.3); allowed: `no_slip`, `free_slip`
   les_wall_strain: no_slip
+  # viscous stress of the wall ghost pairs (docs/solver.md 14); allowed: `ghost` (mu + rho0 nu_T), `laminar` (mu only)
+  les_wall_stress: ghost
   # l / R, the LES filter length; allowed: 0.1 ... 10
   filter_length_ratio: 1.0
   # alpha of rho0 alpha h c0 pi_ij (nu_eff = alpha h c0 / 8); 0: off; allowed: 0 ... 1

@@ -90,6 +90,21 @@ DIAGNOSTIC_ATTRS: dict[str, dict[str, str]] = {
                          "units": "1"},
     "wall_reflections": {"long_name": "fluid particles mirrored back through a wall since t = 0 (sph wall_crossing)",
                          "units": "1"},
+    **{f"energy_{term}": {"long_name": f"work done on the fluid by {what} since t = 0, per unit width "
+                                       "(energy budget, docs/solver.md 14)", "units": "J m-1"}
+       for term, what in (
+           ("pressure", "pressure and compressibility over fluid pairs (reversible: round-off)"),
+           ("wall_pressure", "pressure and compressibility over the wall ghost pairs"),
+           ("laminar_viscosity", "the laminar viscosity over fluid pairs"),
+           ("eddy_viscosity", "the LES eddy viscosity over fluid pairs"),
+           ("artificial_viscosity", "the artificial viscosity over fluid pairs"),
+           ("wall_viscosity", "the laminar and artificial viscosity over the wall ghost pairs"),
+           ("wall_eddy_viscosity", "the LES eddy viscosity over the wall ghost pairs"),
+           ("density_diffusion", "density diffusion"),
+           ("shifting", "particle shifting (quasi-Lagrangian terms and transport)"),
+           ("mass_flux", "the particle masses' flux (sph mass_flux)"),
+           ("frame", "the tank-frame body force (stage quadrature)"),
+       )},
 }
 """CF attributes of the known diagnostics series (name without the ``diagnostic_`` prefix)."""
 

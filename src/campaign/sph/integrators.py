@@ -7,6 +7,11 @@ from the rates and state at the start of the step). ``extra_state``/``restore`` 
 the scheme keeps between steps, so a restart continues bit for bit; ``permute(order)`` reorders it
 when the solver re-sorts the particles in memory (``sort_interval``).
 
+With the energy budget on (sph.budget), ``step`` also integrates the terms' powers over the step
+with the scheme's own quadrature: ``system.power(rates, u, v, rho, t, momentum, continuity)`` is
+the raw power vector of one evaluation at the velocities and densities the quadrature pairs it
+with, and the step returns its integral (J/m), or None without the budget.
+
 - ``rk4``: classical 4-stage Runge-Kutta (the reference study's scheme), 4 evaluations per step.
 - ``verlet``: kick-drift-kick Stoermer-Verlet, partitioned between velocity and (position, density),
   2 evaluations per step: u_half = u + dt/2 a(n); (x, rho) advance with the rates at
@@ -43,19 +48,28 @@ class RK4:
 
     def step(self, system, state, t):
         """Advance ``state`` (tuple of 5 arrays) from ``t``; returns (new state, dt, rates at t,
-        the step's mass rate dm/dt: the stages' with RK4's weights)."""
+        the step's mass rate dm/dt: the stages' with RK4's weights, the budget's integral over the
+        step: each stage's power at its own state, with RK4's weights)."""
         k1 = system.rates(state, t)
         dt = system.choose_dt(k1, state)
-        k2 = system.rates(_axpy(state, k1, 0.5 * dt), t + 0.5 * dt)
-        k3 = system.rates(_axpy(state, k2, 0.5 * dt), t + 0.5 * dt)
-        k4 = system.rates(_axpy(state, k3, dt), t + dt)
+        s2 = _axpy(state, k1, 0.5 * dt)
+        k2 = system.rates(s2, t + 0.5 * dt)
+        s3 = _axpy(state, k2, 0.5 * dt)
+        k3 = system.rates(s3, t + 0.5 * dt)
+        s4 = _axpy(state, k3, dt)
+        k4 = system.rates(s4, t + dt)
         w = dt / 6.0
         new = tuple(
             s + w * (getattr(k1, f) + 2.0 * getattr(k2, f) + 2.0 * getattr(k3, f) + getattr(k4, f))
             for s, f in zip(state, ("dx", "dy", "du", "dv", "drho"))
         )
         mass_rate = (k1.dm + 2.0 * k2.dm + 2.0 * k3.dm + k4.dm) / 6.0
-        return new, dt, k1, mass_rate
+        energy = None
+        if k1.has_budget:
+            stages = ((k1, state, t, 1.0), (k2, s2, t + 0.5 * dt, 2.0), (k3, s3, t + 0.5 * dt, 2.0),
+                      (k4, s4, t + dt, 1.0))
+            energy = w * sum(weight * system.power(k, st[2], st[3], st[4], tk) for k, st, tk, weight in stages)
+        return new, dt, k1, mass_rate, energy
 
     def extra_state(self) -> dict:
         return {}
@@ -94,7 +108,15 @@ class Verlet:
         rho1 = rho + dt * mid.drho
         end = system.rates((x1, y1, uh, vh, rho1), t + dt, MODE_MOMENTUM)
         self._last = end
-        return (x1, y1, uh + 0.5 * dt * end.du, vh + 0.5 * dt * end.dv, rho1), dt, a, mid.dm
+        energy = None
+        if a.has_budget and end.has_budget:
+            # both kicks' powers at u_half (|u1|^2 - |u0|^2 = dt u_half.(a0 + a1) + O(dt^2) exactly
+            # so); the drift's continuity at the mean density (midpoint rule for e(rho))
+            kicks = (system.power(a, uh, vh, rho, t, continuity=False)
+                     + system.power(end, uh, vh, rho1, t + dt, continuity=False))
+            drift = system.power(mid, uh, vh, 0.5 * (rho + rho1), t + 0.5 * dt, momentum=False)
+            energy = dt * (0.5 * kicks + drift)
+        return (x1, y1, uh + 0.5 * dt * end.du, vh + 0.5 * dt * end.dv, rho1), dt, a, mid.dm, energy
 
     def extra_state(self) -> dict:
         if self._last is None:

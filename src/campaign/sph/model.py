@@ -83,6 +83,7 @@ class Model:
         sw[sweeps.S_LES] = int(settings.les)
         sw[sweeps.S_VD] = int(settings.van_driest)
         sw[sweeps.S_LWS] = int(settings.les_wall_strain == "free_slip")
+        sw[sweeps.S_LWX] = int(settings.les_wall_stress == "laminar")
         sw[sweeps.S_TIC] = int(settings.tensile_correction)
         sw[sweeps.S_SHIFT] = LAW_CODES[settings.shifting]
         sw[sweeps.S_QL] = int(settings.quasi_lagrangian and settings.shifting != "none")

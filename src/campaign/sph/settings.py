@@ -25,6 +25,7 @@ __all__ = [
     "SHIFTING_LAWS",
     "SURFACE_SHIFTING",
     "VICINITY_SHIFTING",
+    "LES_WALL_STRESS",
     "STARTUPS",
     "DT_LENGTHS",
     "PROBE_METHODS",
@@ -59,6 +60,12 @@ LES_WALL_STRAIN = {
     "free_slip": "the strain of nu_T sees the ghosts' free-slip velocity: the unresolved wall shear stays out",
 }
 """Which ghost velocity the Smagorinsky strain |D| reads at the walls (SPHSettings docstring says why)."""
+
+LES_WALL_STRESS = {
+    "ghost": "the wall ghost pairs' viscous stress carries mu + rho0 nu_T (the reference study)",
+    "laminar": "the wall ghost pairs carry the laminar viscosity only: no eddy stress on the unresolved wall layer",
+}
+"""Whether the eddy viscosity acts across the wall (SPHSettings docstring says why, docs/solver.md 14)."""
 
 VICINITY_SHIFTING = {
     "full": "no rule below the band: the rows under it are shifted in full (Sun 2019 as written, docs/solver.md 5.2)",
@@ -123,6 +130,12 @@ class SPHSettings:
     (studies/mode_damping.py: mode 1's damping at a = 0.1 m is 0.019 at N = 10 and 20 with LES,
     0.013 and 0.011 with "free_slip", 0.005 and 0.009 without LES). "free_slip" computes |D| from the free-slip ghosts instead; the viscous term
     keeps the no-slip wall either way.
+    les_wall_stress: a key of LES_WALL_STRESS. With "ghost" the pair of a particle and its no-slip
+    ghost carries mu + rho0 nu_T, so the wall stress is rho (nu + nu_T) 2u/dr: at a campaign N the
+    boundary layer (0.6 mm) is far below dr, y+ of the first row is 40-60, van Driest's damping
+    stays near 1, and the energy budget (docs/solver.md 14) puts 68 % of mode 1's loss at a = 0.1 m
+    (N = 20) in that wall eddy stress. "laminar" leaves nu_T out of the ghost pairs only: the
+    fluid pairs keep the sub-grid model, the wall keeps the no-slip laminar stress.
     filter_length_ratio: LES filter length l in kernel supports R.
     artificial_viscosity: alpha of the Monaghan-type viscosity rho0 alpha h c0 (0: off).
     tensile_correction: Sun 2018 switch p_j - p_i where p_i < 0.
@@ -183,6 +196,7 @@ class SPHSettings:
     van_driest: bool = True
     van_driest_a: float = 26.0
     les_wall_strain: str = "no_slip"
+    les_wall_stress: str = "ghost"
     filter_length_ratio: float = 1.0
     artificial_viscosity: float = 0.0
     tensile_correction: bool = False
@@ -210,7 +224,7 @@ class SPHSettings:
     compressibility_margin: float = 1.5
     min_dt_ratio: float = 0.05
 
-    FINGERPRINT_NEUTRAL = {"mass_flux": False, "les_wall_strain": "no_slip"}
+    FINGERPRINT_NEUTRAL = {"mass_flux": False, "les_wall_strain": "no_slip", "les_wall_stress": "ghost"}
     """Fields added after run files existed, at the value that reproduces the solver before them: a
     run's fingerprint (campaign.config.RunConfig.record) leaves them out at that value, so the ids of
     the runs already computed stay valid; any other value enters the fingerprint like every field."""
@@ -236,6 +250,7 @@ class SPHSettings:
             "surface_shifting": SURFACE_SHIFTING,
             "vicinity_shifting": VICINITY_SHIFTING,
             "les_wall_strain": LES_WALL_STRAIN,
+            "les_wall_stress": LES_WALL_STRESS,
             "startup": STARTUPS,
             "dt_length": DT_LENGTHS,
             "probe_method": PROBE_METHODS,

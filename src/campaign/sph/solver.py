@@ -18,6 +18,7 @@ import numpy as np
 
 from campaign.errors import InputError, SolverDivergence
 from campaign.scene import Scene
+from campaign.sph.budget import BUDGET_TERMS, N_RAW, named_powers, raw_power
 from campaign.sph.checks import REASONS, scan_state
 from campaign.sph.integrators import INTEGRATORS
 from campaign.sph.kernels import LINE_KERNEL_TABLE
@@ -45,14 +46,17 @@ DIAGNOSTICS = (
     "kinetic_energy", "potential_energy", "compressible_energy", "frame_work", "volume",
     "mass_ratio_min", "mass_ratio_max", "free_surface_particles", "ghost_particles",
     "neighbours_per_particle", "evaluations", "neighbour_builds", "wall_reflections",
-)
+) + tuple(f"energy_{name}" for name in BUDGET_TERMS)
 """Keys of ``Simulation.diagnostics()``, sampled with the probes. Energies in J per metre of
 breadth, tank frame: kinetic sum m u^2/2, potential sum m g y, compressible
 sum m c0^2 (ln(rho/rho0) + rho0/rho - 1), and the work of the frame force int sum m u_x f_x dt
 (midpoint rule per step); E_k + E_p + E_c - W_frame then shows the numerical dissipation.
 ``mass_ratio_min`` / ``mass_ratio_max``: the smallest and largest m_i(t) / m_i(0) over the fluid
 (1 with fixed masses; settings.mass_flux lets them drift apart).
-``wall_reflections``: particles mirrored back through a wall since t = 0 (settings.wall_crossing)."""
+``wall_reflections``: particles mirrored back through a wall since t = 0 (settings.wall_crossing).
+``energy_<term>``: the energy budget (sph.budget), each term's work on the fluid since t = 0 (J/m,
+the integrator's quadrature of its stages; NaN without the budget), so that
+E(t) - E(0) = sum of the energy_* terms + a remainder (docs/solver.md 14)."""
 
 
 class _System:
@@ -71,14 +75,22 @@ class _System:
         x, y, u, v, rho = state
         self.nlist.update(x, y)
         fx, fy = self.sim.force(t)
-        out = Rates.empty(x.size)
+        out = Rates.empty(x.size, self.sim.energy_budget)
         nl = self.nlist
         m = self.sim.model
         evaluate(x, y, u, v, rho, self.sim.mass, nl.parent, nl.mx, nl.my, nl.start, nl.nbr, fx, fy, m.prm, m.sw, mode,
-                 out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax, out.nudmax, out.dm)
+                 out.dx, out.dy, out.du, out.dv, out.drho, out.lam, out.surface, out.acc2, out.numax, out.nudmax, out.dm,
+                 out.tu, out.tv, out.trho)
         self.evaluations += 1
         self.last_rates = out
         return out
+
+    def power(self, rates: Rates, u, v, rho, t: float, momentum: bool = True, continuity: bool = True) -> np.ndarray:
+        """Raw energy-budget power vector (W/m, sph.budget.raw_power) of ``rates`` paired with the
+        velocities ``u, v`` and densities ``rho`` the integrator's quadrature asks for, at time ``t``."""
+        sim = self.sim
+        return raw_power(rates, sim.mass, u, v, rho, sim.model.sound_speed, sim.settings.density, sim.scene.gravity,
+                         sim.force(t)[0], momentum, continuity)
 
     def choose_dt(self, rates: Rates, state) -> float:
         s = self.sim.settings
@@ -107,12 +119,14 @@ class Simulation:
 
     Keyword-only extras: ``tank_acceleration(t)`` (m/s^2) replaces the scene's sway acceleration
     (steady lateral acceleration checks); ``initial_elevation(x)`` (m) perturbs the initial still
-    surface (standing-wave checks).
+    surface (standing-wave checks); ``energy_budget`` (default True) records the term-resolved
+    energy budget (sph.budget; benchmarks/energy_budget.py measures its cost).
     """
 
     def __init__(self, scene: Scene, settings: SPHSettings, output_interval: float, *,
                  tank_acceleration: Callable[[float], float] | None = None,
-                 initial_elevation: Callable[[np.ndarray], np.ndarray] | None = None):
+                 initial_elevation: Callable[[np.ndarray], np.ndarray] | None = None,
+                 energy_budget: bool = True):
         if not (isinstance(output_interval, (int, float)) and math.isfinite(output_interval) and output_interval > 0):
             raise InputError("output_interval", output_interval, "must be a finite number of seconds > 0")
         if not isinstance(settings, SPHSettings):
@@ -120,6 +134,7 @@ class Simulation:
         self.scene = scene
         self.settings = settings
         self.output_interval = float(output_interval)
+        self.energy_budget = bool(energy_budget)
         self.model = Model.build(scene, settings)
         self.force = BodyForce(scene, tank_acceleration)
         velocity = -float(scene.sway.velocity(0.0, scene.tank.length)) if settings.startup == "lab_rest" else 0.0
@@ -139,6 +154,8 @@ class Simulation:
         self.integrator = INTEGRATORS[settings.integrator]()
         self._last_dt = 0.0
         self._work = 0.0
+        self._budget = np.zeros(N_RAW) if self.energy_budget else np.full(N_RAW, math.nan)
+        self._budget_mass_flux = 0.0 if self.energy_budget else math.nan
         self._reflections = 0
         self._flipped = np.zeros(st.x.size, np.int8)
         self._sample()
@@ -179,14 +196,20 @@ class Simulation:
         target = min(next_out, t_limit)
         self._system.cap = target - self.time
         u_old = self._state[2]
-        new, dt, _, mass_rate = self.integrator.step(self._system, self._state, self.time)
+        new, dt, _, mass_rate, energy = self.integrator.step(self._system, self._state, self.time)
         fx, _ = self.force(self.time + 0.5 * dt)
         self._work += dt * fx * float(np.dot(self.mass, 0.5 * (u_old + new[2])))
+        if self.energy_budget:
+            # a step without term arrays (continued from a checkpoint written without the budget)
+            # leaves the budget unknown from there on: NaN, not a silently missing step
+            self._budget = self._budget + energy if energy is not None else np.full(N_RAW, math.nan)
         if self._mass_flux:
             # the stages saw the step's start masses: within a step a mass changes by a fraction of
             # order |du| dt / dr (at most ~1e-5 per step in the linear scene at N = 10), so the
             # stages need not follow it (forced-300s-mass-flux: energy budget +0.130 with stages
             # that see their masses, +0.134 without, +0.137 at half the time step; docs/stability.md)
+            if self.energy_budget:
+                self._budget_mass_flux += dt * self._mass_energy_rate(new, mass_rate)
             self.mass = self.mass + dt * mass_rate
         if self.settings.wall_crossing == "reflect":
             self._reflect(new)
@@ -239,6 +262,9 @@ class Simulation:
         self._series_eta = []
         self._diag = {k: [] for k in DIAGNOSTICS}
         self._work = 0.0
+        if self.energy_budget:
+            self._budget = np.zeros(N_RAW)
+            self._budget_mass_flux = 0.0
         self._reflections = 0
         self._sample()
 
@@ -250,6 +276,7 @@ class Simulation:
         state = {
             "format": STATE_FORMAT, "time": self.time, "steps": self.steps, "n_out": self._n_out,
             "last_dt": self._last_dt, "frame_work": self._work, "wall_reflections": self._reflections,
+            "budget_raw": self._budget.copy(), "budget_mass_flux": self._budget_mass_flux,
             "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
             "x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "mass": self.mass.copy(),
             "ids": self._ids.copy(),
@@ -277,6 +304,9 @@ class Simulation:
         sim._n_out = int(state["n_out"])
         sim._last_dt = float(state["last_dt"])
         sim._work = float(state["frame_work"])
+        if sim.energy_budget:  # a checkpoint from before the budget existed: unknown from here on
+            sim._budget = np.array(state.get("budget_raw", np.full(N_RAW, math.nan)), dtype=float, copy=True)
+            sim._budget_mass_flux = float(state.get("budget_mass_flux", math.nan))
         sim._reflections = int(state["wall_reflections"])
         eta = np.asarray(state["series_eta"])
         sim._series_t = [float(v) for v in state["series_time"]]
@@ -293,6 +323,13 @@ class Simulation:
         return sim
 
     # ----------------------------------------------------------------- internals
+    def _mass_energy_rate(self, state, mass_rate: np.ndarray) -> float:
+        """Power (W/m) of the masses' change (sph mass_flux): sum dm/dt (|u|^2/2 + g y + e(rho))."""
+        _, y, u, v, rho = state
+        rho0 = self.settings.density
+        e = self.model.sound_speed**2 * (np.log(rho / rho0) + rho0 / rho - 1.0)
+        return float(np.dot(mass_rate, 0.5 * (u * u + v * v) + self.scene.gravity * y + e))
+
     def _reflect(self, state) -> None:
         """Mirror the particles that drifted through a wall back inside (walls.reflect_crossings),
         with the rates the integrator carries over."""
@@ -391,6 +428,8 @@ class Simulation:
             "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,
             "wall_reflections": self._reflections,
         }
+        for name, value in zip(BUDGET_TERMS, named_powers(self._budget, self._budget_mass_flux)):
+            values[f"energy_{name}"] = float(value)
         for k in DIAGNOSTICS:
             self._diag[k].append(values[k])
 

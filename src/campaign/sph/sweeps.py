@@ -8,7 +8,8 @@ times larger next to the walls and collapsed the time step) and the shifting sum
 particle, L = M^-1, lambda, the normal, the scan test where lambda is ambiguous, |D|, nu_T
 (Smagorinsky + van Driest), nu_delta and the shifting velocity with its free-surface rule (the
 balanced law then removes the shift's net, terms.shifting.balance).
-Ghosts then take their parents' mirrored values. Sweep 2 sums the rates: continuity (+QL terms,
+Ghosts then take their parents' mirrored values (with ``les_wall_stress: laminar`` the ghost pairs'
+viscous stress leaves the eddy viscosity out). Sweep 2 sums the rates: continuity (+QL terms,
 +density diffusion), momentum (pressure, viscous, QL terms) plus the body force and, with the
 mass flux (delta-ALE-SPH), the masses' rate: the QL density flux times the particle's volume.
 
@@ -23,6 +24,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from campaign.sph.budget import (C_DIFFUSION, C_DIVERGENCE, C_SHIFT_DIVERGENCE, C_SHIFT_FLUX, C_WALL_DIVERGENCE,
+                                  M_ARTIFICIAL, M_EDDY, M_LAMINAR, M_PRESSURE, M_SHIFTING, M_WALL_ARTIFICIAL,
+                                  M_WALL_EDDY, M_WALL_LAMINAR, M_WALL_PRESSURE)
 from campaign.sph.freesurface import LAMBDA_INTERIOR, LAMBDA_SURFACE, inverse_2x2, min_eigenvalue_sym, scan_covers
 from campaign.sph.kernels import grad_factor, kernel_w_and_factor
 from campaign.sph.terms.continuity import (
@@ -46,8 +50,8 @@ P_ALPHA, P_RT, P_WDR, P_CSH, P_CLIP, P_LENGTH, P_HEIGHT, P_HS = 10, 11, 12, 13, 
 P_NUDCAP, P_USCALE = 18, 19
 N_PRM = 20
 # switches
-S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT, S_VP, S_MF, S_LWS = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
-N_SW = 11
+S_DIFF, S_LES, S_VD, S_TIC, S_SHIFT, S_QL, S_FSP, S_NT, S_VP, S_MF, S_LWS, S_LWX = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11
+N_SW = 12
 
 DIFFUSION_CODES = {"none": 0, "molteni": 1, "antuono": 2, "les": 3}
 
@@ -72,7 +76,7 @@ def _wall_distance(x, y, u, v, length, height):
 
 @njit(cache=True, parallel=True)
 def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw, mode,
-             out_x, out_y, out_u, out_v, out_rho, lam, surface, acc2, numax, nudmax, out_m):
+             out_x, out_y, out_u, out_v, out_rho, lam, surface, acc2, numax, nudmax, out_m, tu, tv, trho):
     """Rates (dx/dt, dy/dt, du/dt, dv/dt, drho/dt) of the fluid particles into the ``out_*`` arrays.
 
     ``mode``: MODE_ALL, MODE_CONTINUITY (only dx, dy, drho are filled) or MODE_MOMENTUM (only
@@ -84,6 +88,11 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     dynamic variant, m^2/s) for the time-step bounds, and with the mass flux switched on (``S_MF``)
     ``out_m``: dm/dt (kg/m/s), the particle's volume times the quasi-Lagrangian flux div(rho du).
     ``fx, fy``: body force at the evaluation time (m/s^2).
+
+    Energy budget (sph.budget): when ``tu``/``tv`` have a column per fluid particle, each momentum
+    term's acceleration goes into their rows (budget.M_*: pressure, viscosities, their ghost-pair
+    parts, the quasi-Lagrangian term; sum + f = du/dt) and, with ``trho``, each continuity term's
+    density rate (budget.C_*; sum = drho/dt). Zero-column arrays skip that work.
     """
     n = x.size
     nt = n + parent.size
@@ -101,6 +110,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     shifting = sw[S_SHIFT] != 0
     balanced = sw[S_SHIFT] == LAW_BALANCED
     ql = sw[S_QL] != 0
+    budget = tu.shape[1] == n and n > 0
     shift_scale = flow_speed_ratio(u, v, prm[P_USCALE]) if sw[S_SHIFT] == LAW_FLOW else 1.0
     csh = prm[P_CSH] * shift_scale
     clip = prm[P_CLIP] * shift_scale
@@ -281,6 +291,7 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
     do_cont = mode != MODE_MOMENTUM
     do_mom = mode != MODE_CONTINUITY
     mass_flux = sw[S_MF] != 0
+    wall_eddy = sw[S_LWX] == 0  # sph.settings les_wall_stress: "ghost" (0) or "laminar" (1)
     for i in prange(n):
         xi = X[i]
         yi = Y[i]
@@ -302,6 +313,11 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
         aqx = 0.0
         aqy = 0.0
         dmax = 0.0
+        # energy budget split (only with ``budget``): the ghost pairs' pressure and viscous sums, the
+        # viscous sums without their coefficient (fluid and ghost pairs), the divergence of u and the
+        # quasi-Lagrangian flux; the other parts follow at the end by difference
+        gpx = gpy = gvx = gvy = bfx = bfy = bgx = bgy = 0.0
+        bdiv = bwdiv = bflux = 0.0
         for q in range(start[i], start[i + 1]):
             j = nbr[q]
             dx = X[j] - xi
@@ -316,9 +332,17 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
             gy = -f * dy
             if do_cont:
                 cont += mass_pair(rhoi, U[j] + DUX[j] - uhi, V[j] + DUY[j] - vhi, gx, gy, vj)
+                if budget:
+                    div = mass_pair(rhoi, U[j] - ui, V[j] - vi, gx, gy, vj)
+                    if j >= n:
+                        bwdiv += div
+                    else:
+                        bdiv += div
                 if ql:
                     flux = ql_mass_pair(rhoi, RHO[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
                     cont += flux
+                    if budget:
+                        bflux += flux
                     if mass_flux:
                         qlm += flux
                 if diff == 1:
@@ -337,25 +361,68 @@ def evaluate(x, y, u, v, rho, mass, parent, mx, my, start, nbr, fx, fy, prm, sw,
                 fp = pressure_pair(pi_, P[j], tic) * vj
                 apx -= fp * gx
                 apy -= fp * gy
-                nut = 0.5 * (NUT[i] + NUT[j])
+                nut = 0.5 * (NUT[i] + NUT[j]) if wall_eddy or j < n else 0.0
                 if diff == 3:
                     dmax = max(dmax, harmonic_mean(NUD[i], NUD[j]))
                 kmu = VISCOUS_K * (mu + rho0 * nut) + kart
                 pv = viscous_pair(kmu, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
                 avx += pv * gx
                 avy += pv * gy
+                if budget:
+                    base = viscous_pair(1.0, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
+                    if j >= n:
+                        gpx -= fp * gx
+                        gpy -= fp * gy
+                        gvx += pv * gx
+                        gvy += pv * gy
+                        bgx += base * gx
+                        bgy += base * gy
+                    else:
+                        bfx += base * gx
+                        bfy += base * gy
         if do_cont:
             out_x[i] = uhi
             out_y[i] = vhi
             out_rho[i] = cont + (dhc * dif if diff == 1 or diff == 2 else dif)
             if mass_flux:
                 out_m[i] = VOL[i] * qlm
+            if budget:
+                diffusion = dhc * dif if diff == 1 or diff == 2 else dif
+                trho[C_DIVERGENCE, i] = bdiv
+                trho[C_WALL_DIVERGENCE, i] = bwdiv
+                trho[C_SHIFT_FLUX, i] = bflux
+                trho[C_DIFFUSION, i] = diffusion
+                trho[C_SHIFT_DIVERGENCE, i] = out_rho[i] - diffusion - bflux - bdiv - bwdiv
         if do_mom:
             ax = (apx + avx + rho0 * aqx) / rhoi + fx
             ay = (apy + avy + rho0 * aqy) / rhoi + fy
             out_u[i] = ax
             out_v[i] = ay
             acc2[i] = ax * ax + ay * ay
+            if budget:
+                # the pair coefficient is K mu + kart (fixed) + K rho0 nu_T,ij (per pair): the fixed
+                # parts from the coefficient-free sums, the eddy part by difference
+                inv = 1.0 / rhoi
+                klam = VISCOUS_K * mu * inv
+                kar = kart * inv
+                tu[M_PRESSURE, i] = (apx - gpx) * inv
+                tv[M_PRESSURE, i] = (apy - gpy) * inv
+                tu[M_WALL_PRESSURE, i] = gpx * inv
+                tv[M_WALL_PRESSURE, i] = gpy * inv
+                tu[M_LAMINAR, i] = klam * bfx
+                tv[M_LAMINAR, i] = klam * bfy
+                tu[M_WALL_LAMINAR, i] = klam * bgx
+                tv[M_WALL_LAMINAR, i] = klam * bgy
+                tu[M_ARTIFICIAL, i] = kar * bfx
+                tv[M_ARTIFICIAL, i] = kar * bfy
+                tu[M_WALL_ARTIFICIAL, i] = kar * bgx
+                tv[M_WALL_ARTIFICIAL, i] = kar * bgy
+                tu[M_WALL_EDDY, i] = gvx * inv - (klam + kar) * bgx
+                tv[M_WALL_EDDY, i] = gvy * inv - (klam + kar) * bgy
+                tu[M_EDDY, i] = (avx - gvx) * inv - (klam + kar) * bfx
+                tv[M_EDDY, i] = (avy - gvy) * inv - (klam + kar) * bfy
+                tu[M_SHIFTING, i] = rho0 * aqx * inv
+                tv[M_SHIFTING, i] = rho0 * aqy * inv
             nmax = nu + NUT[i]
             if kart / (VISCOUS_K * rho0) > nmax:
                 nmax = kart / (VISCOUS_K * rho0)
