@@ -22,16 +22,30 @@ error the terms and the resolution trade against cost.
 
 Terms: ``reference`` (every term on), ``les-off``, ``shifting-off``, ``quiet`` (both off: what
 campaign.fidelity.physics advises below the wave slope 0.1).
+
+Next to the crest decay, each case prints the energy damping ratio and where the energy went, from
+the solver's term-resolved budget (docs/solver.md 14): the wave's energy E_w(t) = E(t) - E_still
+(E_still: the same lattice without the initial elevation) falls as exp(-2 xi_E sigma1 t) when
+only dissipation takes it, so xi_E = ln(E_w(0) / E_w(t_end)) / (2 sigma1 t_end), and each term's
+share of the energy lost. At a large amplitude the crest decay of mode 1 also counts the energy
+mode 1 hands to the other modes (nonlinear exchange, not dissipation): xi from the crests then
+exceeds xi_E.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import datetime
 import math
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+from campaign.analysis.energy import window_budget
 from campaign.analysis.maxima import peak_offsets, refine_peaks
 from campaign.cli.options import json_object
 from campaign.errors import InputError, SolverDivergence
@@ -98,11 +112,45 @@ def run(settings: SPHSettings, periods: float, amplitude: float) -> dict:
     s = 0.5 * (eta[0] - eta[1]) * tank.length  # m
     rate, period, count = decay(t, s, 0.1 * amplitude)
     c0 = sound_speed(settings, scene.gravity, tank.fill_depth)
+    d = sim.diagnostics()
+    budget = window_budget(d, 0.0, float(d["time"][-1]))
+    still = Simulation(scene, settings, t1 / 50).diagnostics()
+    wave0 = sum(float(d[k][0] - still[k][0]) for k in ("kinetic_energy", "potential_energy", "compressible_energy"))
+    wave1 = wave0 + budget.energy_change
     return {"xi": rate / sigma1, "crests": count, "sound_speed": c0,
+            "xi_energy": math.log(wave0 / wave1) / (2 * sigma1 * (budget.t1 - budget.t0)) if wave1 > 0 else math.nan,
+            "wave_energy": wave0, "shares": budget.shares(), "work": budget.work,
+            "energy_change": budget.energy_change, "remainder": budget.remainder,
             "period_error": period / t1 - 1,
             "compressible_period_error": period / (t1 * compressible_period_ratio(1, c0, tank.length, tank.fill_depth,
                                                                                   scene.gravity)) - 1,
             "cpu_per_s": cpu / (periods * t1)}
+
+
+BUDGET_COLUMNS = ("run", "resolution", "numerics", "window_periods", "term", "work_J_per_m", "share",
+                  "commit", "date", "machine", "command")
+"""The columns of benchmarks/energy_budget.py's table (docs/studies/energy_budget.csv)."""
+
+
+def append_budget_rows(path: Path, run_name: str, resolution: int, numerics: str, window: str, r: dict,
+                       machine: str) -> None:
+    """Append one case's budget (each term's work and share of the loss, the energy change and the
+    remainder) to ``path``, writing the header when the file is new."""
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    common = {"run": run_name, "resolution": resolution, "numerics": numerics, "window_periods": window,
+              "commit": commit or "unknown", "date": datetime.date.today().isoformat(), "machine": machine,
+              "command": "python studies/mode_damping.py " + " ".join(sys.argv[1:])}
+    loss = abs(r["energy_change"])
+    rows = [{"term": k, "work_J_per_m": f"{v:.6g}", "share": f"{r['shares'][k]:.4f}"} for k, v in r["work"].items()]
+    rows.append({"term": "energy_change", "work_J_per_m": f"{r['energy_change']:.6g}", "share": "-1.0000"})
+    rows.append({"term": "remainder", "work_J_per_m": f"{r['remainder']:.6g}", "share": f"{r['remainder'] / loss:.4f}"})
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=BUDGET_COLUMNS)
+        if new:
+            writer.writeheader()
+        for row in rows:
+            writer.writerow({**common, **row})
 
 
 def main() -> None:
@@ -113,6 +161,10 @@ def main() -> None:
     p.add_argument("--amplitude", type=float, default=0.005, help="initial mode-1 amplitude a (m; default 0.005)")
     p.add_argument("--numerics", type=json_object, default="{}",
                    help="JSON SPHSettings fields over every set of terms, e.g. '{\"sound_speed\": 40}'")
+    p.add_argument("--budget-csv", type=Path, metavar="FILE",
+                   help="append each case's energy budget to FILE in the columns of benchmarks/energy_budget.py "
+                        "(docs/studies/energy_budget.csv), with --machine in its machine column")
+    p.add_argument("--machine", default="", help="machine description for --budget-csv")
     args = p.parse_args()
     if not (args.amplitude > 0 and args.periods >= 3):
         p.error(f"--amplitude {args.amplitude} must be > 0 m and --periods {args.periods} at least 3 (three crests)")
@@ -136,6 +188,14 @@ def main() -> None:
               f"{r['crests']} crests), period {100 * r['period_error']:+.2f} % from T1 "
               f"({100 * r['compressible_period_error']:+.2f} % from the c0 = {r['sound_speed']:.3g} m/s tank's), "
               f"{r['cpu_per_s']:.2f} CPU s per simulated s", flush=True)
+        lost = ", ".join(f"{name} {-100 * share:.0f} %" for name, share in
+                         sorted(r["shares"].items(), key=lambda kv: kv[1]) if abs(share) >= 0.005 and name != "frame")
+        print(f"          energy: xi_E = {r['xi_energy']:.5f} (wave energy {r['wave_energy']:.3g} J/m at t = 0); "
+              f"share of the loss: {lost}", flush=True)
+        if args.budget_csv:
+            numerics = ", ".join(f"{k}: {v}" for k, v in {**TERMS[terms], **args.numerics}.items()) or "reference preset"
+            append_budget_rows(args.budget_csv, f"free decay of mode 1, a = {args.amplitude:g} m", resolution,
+                               numerics, f"0-{args.periods:g}", r, args.machine)
 
 
 if __name__ == "__main__":

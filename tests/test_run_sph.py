@@ -6,12 +6,14 @@ machinery is: what the file holds, that a SIGKILLed run resumed from its checkpo
 uninterrupted series bit for bit on one thread, and that failures are recorded, not lost.
 """
 
+import csv
 import os
 import signal
 import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -273,3 +275,25 @@ def test_diverging_run_writes_status_and_exits_nonzero(tmp_path):
     assert ds["time"].values[-1] <= ds.attrs["failure_time"]  # the series up to the failure
     assert status["failure_step"] == ds.attrs["failure_step"]
     assert not (tmp_path / "diverged.nc.ckpt").exists()
+
+
+def test_the_run_file_carries_the_energy_budget_and_the_benchmark_reads_it(short_run, tmp_path):
+    """Every term's work is a diagnostic series (J/m, from 0 at t = 0), and benchmarks/energy_budget.py
+    prints the budget over a window, which closes (remainder within 1 % of the frame's work)."""
+    ds = read_run(short_run)
+    for term in ("pressure", "eddy_viscosity", "wall_eddy_viscosity", "density_diffusion", "shifting", "frame"):
+        series = ds[f"diagnostic_energy_{term}"]
+        assert series.attrs["units"] == "J m-1" and series.values[0] == 0.0
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "energy_budget.py"
+    table = tmp_path / "budget.csv"
+    done = subprocess.run([sys.executable, str(script), str(short_run), "--window", "0", "0.2", "--csv", str(table)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    rows = {r["term"]: r for r in csv.DictReader(table.open())}
+    frame = float(rows["frame"]["work_J_per_m"])
+    assert frame > 0 and float(rows["frame"]["share"]) == 1.0
+    assert abs(float(rows["remainder"]["work_J_per_m"])) < 0.01 * frame
+    assert "eddy_viscosity" in done.stdout
+    missing = subprocess.run([sys.executable, str(script), str(tmp_path / "none.nc")], capture_output=True,
+                             text=True, timeout=300)
+    assert missing.returncode == 2 and "no such file" in missing.stderr
