@@ -5,8 +5,9 @@ For every SPH run file given, reads the term-resolved energy budget the solver r
 ``--window P0 P1`` (default 8 16, the convergence study's), each term's work (J per metre of
 breadth) and its share of the frame's work (a forced run; for a free decay, of the energy lost),
 with the energy change and the remainder that no term accounts for (the time integration's
-error). ``--csv FILE`` also writes the rows (one per run and term) with the command, commit, date
-and machine columns of docs/studies/.
+error). ``--csv FILE`` also writes one row per run (each term's share in per cent,
+campaign.analysis.energy.TermBudget.percent_row) with the commit, date, machine and command
+columns of docs/studies/.
 
     python benchmarks/energy_budget.py RUN.nc [RUN.nc ...] [--window 8 16] [--csv table.csv]
 
@@ -27,25 +28,20 @@ from campaign.errors import CampaignError
 from campaign.io.runfile import read_diagnostics, read_run
 from campaign.sph import SPHSettings
 
-COLUMNS = ("run", "resolution", "numerics", "window_periods", "term", "work_J_per_m", "share",
-           "commit", "date", "machine", "command")
+PROVENANCE = ("commit", "date", "machine", "command")
 
 
-def budget_rows(path: Path, p0: float, p1: float) -> list[dict]:
-    """The budget of one run file over forcing periods p0-p1, one row per term plus the remainder."""
+def budget_of(path: Path, p0: float, p1: float):
+    """(row head, TermBudget) of one SPH run file over forcing periods p0-p1."""
     ds = read_run(path)
     if ds.attrs.get("model") != "sph":
         raise CampaignError(f"{path}: a {ds.attrs.get('model')!r} run; the energy budget is the SPH solver's")
     period = float(ds.attrs["period"])
     budget = window_budget(read_diagnostics(ds), p0 * period, p1 * period)
-    shares = budget.shares()
-    base = {"run": path.name, "resolution": ds.attrs.get("resolution", ""), "numerics": _numerics(ds.attrs),
+    head = {"run": f"A/L {ds.attrs['amplitude']:g}, T/T1 {ds.attrs['period_ratio']:g}",
+            "resolution": ds.attrs.get("resolution", ""), "numerics": _numerics(ds.attrs),
             "window_periods": f"{p0:g}-{p1:g}"}
-    rows = [{**base, "term": term, "work_J_per_m": work, "share": shares[term]} for term, work in budget.work.items()]
-    rows.append({**base, "term": "energy_change", "work_J_per_m": budget.energy_change,
-                 "share": budget.energy_change / budget.frame_work if budget.frame_work else float("nan")})
-    rows.append({**base, "term": "remainder", "work_J_per_m": budget.remainder, "share": shares["remainder"]})
-    return rows
+    return head, budget
 
 
 def _numerics(attrs) -> str:
@@ -82,33 +78,35 @@ def main(argv=None) -> int:
     parser.add_argument("runs", nargs="+", type=Path, metavar="RUN.nc")
     parser.add_argument("--window", nargs=2, type=float, default=(8.0, 16.0), metavar=("P0", "P1"),
                         help="window in forcing periods from the start (default 8 16)")
-    parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
+    parser.add_argument("--csv", type=Path, help="also write one row per run to this CSV file")
     parser.add_argument("--machine", default="", help="machine description for the CSV's machine column")
     args = parser.parse_args(argv)
-    all_rows = []
+    rows = []
     for path in args.runs:
         if not path.is_file():
             print(f"energy_budget: {path}: no such file", file=sys.stderr)
             return 2
         try:
-            rows = budget_rows(path, *args.window)
+            head, budget = budget_of(path, *args.window)
         except (CampaignError, KeyError, OSError) as exc:
             print(f"energy_budget: {path}: {exc}", file=sys.stderr)
             return 2
-        frame = next(r["work_J_per_m"] for r in rows if r["term"] == "frame")
-        print(f"{path.name}  N={rows[0]['resolution']}  periods {rows[0]['window_periods']}  "
-              f"frame work {frame:.4g} J/m")
-        for r in rows:
-            print(f"  {r['term']:22s} {r['work_J_per_m']:+11.4g} J/m  {100 * r['share']:+7.1f} %")
-        all_rows.extend(rows)
+        print(f"{path.name}: {head['run']}, N = {head['resolution']}, {head['numerics']}, periods "
+              f"{head['window_periods']}: frame work {budget.frame_work:.4g} J/m, energy change "
+              f"{budget.energy_change:+.4g} J/m")
+        shares = budget.shares()
+        for term, work in budget.work.items():
+            print(f"  {term:22s} {work:+11.4g} J/m  {100 * shares[term]:+7.1f} %")
+        print(f"  {'remainder':22s} {budget.remainder:+11.4g} J/m  {100 * shares['remainder']:+7.2f} %")
+        rows.append({**head, **budget.percent_row()})
     if args.csv:
         prov = {**_provenance(), "machine": args.machine}
         tmp = args.csv.with_suffix(args.csv.suffix + ".tmp")
         with tmp.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=COLUMNS)
+            writer = csv.DictWriter(f, fieldnames=[*rows[0], *PROVENANCE])
             writer.writeheader()
-            for r in all_rows:
-                writer.writerow({**r, **prov, "work_J_per_m": f"{r['work_J_per_m']:.6g}", "share": f"{r['share']:.4f}"})
+            for r in rows:
+                writer.writerow({**r, **prov})
         tmp.replace(args.csv)
     return 0
 

@@ -119,38 +119,28 @@ def run(settings: SPHSettings, periods: float, amplitude: float) -> dict:
     wave1 = wave0 + budget.energy_change
     return {"xi": rate / sigma1, "crests": count, "sound_speed": c0,
             "xi_energy": math.log(wave0 / wave1) / (2 * sigma1 * (budget.t1 - budget.t0)) if wave1 > 0 else math.nan,
-            "wave_energy": wave0, "shares": budget.shares(), "work": budget.work,
-            "energy_change": budget.energy_change, "remainder": budget.remainder,
+            "wave_energy": wave0, "shares": budget.shares(), "budget": budget,
             "period_error": period / t1 - 1,
             "compressible_period_error": period / (t1 * compressible_period_ratio(1, c0, tank.length, tank.fill_depth,
                                                                                   scene.gravity)) - 1,
             "cpu_per_s": cpu / (periods * t1)}
 
 
-BUDGET_COLUMNS = ("run", "resolution", "numerics", "window_periods", "term", "work_J_per_m", "share",
-                  "commit", "date", "machine", "command")
-"""The columns of benchmarks/energy_budget.py's table (docs/studies/energy_budget.csv)."""
+PROVENANCE = ("commit", "date", "machine", "command")
 
 
-def append_budget_rows(path: Path, run_name: str, resolution: int, numerics: str, window: str, r: dict,
-                       machine: str) -> None:
-    """Append one case's budget (each term's work and share of the loss, the energy change and the
-    remainder) to ``path``, writing the header when the file is new."""
+def append_budget_row(path: Path, head: dict, budget, machine: str) -> None:
+    """Append one case's budget row (TermBudget.percent_row, benchmarks/energy_budget.py's columns)
+    to ``path``, with the header when the file is new."""
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    common = {"run": run_name, "resolution": resolution, "numerics": numerics, "window_periods": window,
-              "commit": commit or "unknown", "date": datetime.date.today().isoformat(), "machine": machine,
-              "command": "python studies/mode_damping.py " + " ".join(sys.argv[1:])}
-    loss = abs(r["energy_change"])
-    rows = [{"term": k, "work_J_per_m": f"{v:.6g}", "share": f"{r['shares'][k]:.4f}"} for k, v in r["work"].items()]
-    rows.append({"term": "energy_change", "work_J_per_m": f"{r['energy_change']:.6g}", "share": "-1.0000"})
-    rows.append({"term": "remainder", "work_J_per_m": f"{r['remainder']:.6g}", "share": f"{r['remainder'] / loss:.4f}"})
+    row = {**head, **budget.percent_row(), "commit": commit or "unknown", "date": datetime.date.today().isoformat(),
+           "machine": machine, "command": "python studies/mode_damping.py " + " ".join(sys.argv[1:])}
     new = not path.exists()
     with path.open("a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=BUDGET_COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=list(row))
         if new:
             writer.writeheader()
-        for row in rows:
-            writer.writerow({**common, **row})
+        writer.writerow(row)
 
 
 def main() -> None:
@@ -194,8 +184,9 @@ def main() -> None:
               f"share of the loss: {lost}", flush=True)
         if args.budget_csv:
             numerics = ", ".join(f"{k}: {v}" for k, v in {**TERMS[terms], **args.numerics}.items()) or "reference preset"
-            append_budget_rows(args.budget_csv, f"free decay of mode 1, a = {args.amplitude:g} m", resolution,
-                               numerics, f"0-{args.periods:g}", r, args.machine)
+            head = {"run": f"free decay, a = {args.amplitude:g} m", "resolution": resolution, "numerics": numerics,
+                    "window_periods": f"0-{args.periods:g}"}
+            append_budget_row(args.budget_csv, head, r["budget"], args.machine)
 
 
 if __name__ == "__main__":

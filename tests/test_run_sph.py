@@ -289,10 +289,10 @@ def test_the_run_file_carries_the_energy_budget_and_the_benchmark_reads_it(short
     done = subprocess.run([sys.executable, str(script), str(short_run), "--window", "0", "0.2", "--csv", str(table)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    rows = {r["term"]: r for r in csv.DictReader(table.open())}
-    frame = float(rows["frame"]["work_J_per_m"])
-    assert frame > 0 and float(rows["frame"]["share"]) == 1.0
-    assert abs(float(rows["remainder"]["work_J_per_m"])) < 0.01 * frame
+    (row,) = list(csv.DictReader(table.open()))
+    assert row["scale"] == "frame work" and float(row["scale_J_per_m"]) > 0 and row["frame_pct"] == "+100.0"
+    assert abs(float(row["remainder_pct"])) < 1.0
+    assert row["window_periods"] == "0-0.2" and row["command"].startswith("python benchmarks/energy_budget.py")
     assert "eddy_viscosity" in done.stdout
     missing = subprocess.run([sys.executable, str(script), str(tmp_path / "none.nc")], capture_output=True,
                              text=True, timeout=300)

@@ -64,6 +64,18 @@ class TermBudget:
             return {k: math.nan for k in (*self.work, "remainder")}
         return {**{k: v / scale for k, v in self.work.items()}, "remainder": self.remainder / scale}
 
+    def percent_row(self) -> dict[str, str]:
+        """One table row: the reference scale of ``shares`` (J/m), then each term's, the energy
+        change's and the remainder's share of it in per cent (docs/studies/energy_budget.csv)."""
+        frame = abs(self.frame_work) > 1e-12 * max(1.0, abs(self.energy_change))
+        scale = self.frame_work if frame else abs(self.energy_change)
+        shares = self.shares()
+        row = {"scale": "frame work" if frame else "energy lost", "scale_J_per_m": f"{scale:.4g}"}
+        row.update({f"{k}_pct": f"{100 * v:+.1f}" for k, v in shares.items() if k != "remainder"})
+        row["energy_change_pct"] = f"{100 * self.energy_change / scale:+.1f}" if scale else "nan"
+        row["remainder_pct"] = f"{100 * shares['remainder']:+.2f}"
+        return row
+
 
 def window_budget(diagnostics: Mapping[str, np.ndarray], t0: float, t1: float) -> TermBudget:
     """The budget between the diagnostic samples nearest to ``t0`` and ``t1`` (s).
