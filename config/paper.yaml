@@ -17,6 +17,10 @@ regions:
     amplitude: [0.01, 0.03]
     period_ratio: "0.5:1.6:0.01"
     resolution: 100
+    # 200 periods is a long record: the terms follow each scene (no shifting below the wave slope
+    # 0.1, LES where the flow can turn turbulent), which keeps such runs within the stability
+    # bounds (docs/stability.md); physics: reference runs the study's terms at every point
+    physics: auto
   - name: modal
     model: modal
     amplitude: [0.01, 0.03]

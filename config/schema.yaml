@@ -97,6 +97,10 @@ properties:
           description: "fixed: every point runs the model; auto: each point runs the cheapest valid model up to it (campaign fidelity)"
           enum: [fixed, auto]
           default: fixed
+        physics:
+          description: "SPH terms of every run: reference (as the region's numerics say) or auto (LES and shifting follow each scene, campaign run --physics auto: the setting that keeps long records within the stability bounds, docs/stability.md); model sph, fidelity fixed, continuation none"
+          enum: [reference, auto]
+          default: reference
         amplitude: {$ref: "#/definitions/amplitude_axis"}
         period_ratio: {$ref: "#/definitions/period_axis"}
         continuation:

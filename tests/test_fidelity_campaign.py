@@ -116,3 +116,36 @@ def test_grid_and_campaign_run_agree_on_an_auto_sph_point_with_advised_terms(tmp
         terms[point] = (record["settings"]["shifting"], record["settings"]["les"])
     assert terms[("0.01", "1.3")] == ("none", False)  # quiet
     assert terms[("0.03", "0.867")][0] != "none" and terms[("0.03", "0.867")][1] is True  # violent: every term on
+
+
+def test_physics_auto_keeps_sph_at_every_point_and_agrees_with_campaign_run(tmp_path, capsys):
+    """``physics: auto`` (the long-run setting): SPH at every point, the terms advised for its scene,
+    and ``campaign run --physics auto`` lands on the grid's run id; a modal region or fidelity auto
+    with it is refused naming the key."""
+    import yaml
+
+    config = _config(model="sph", fidelity="fixed", resolution=10, amplitude=[0.01, 0.03],
+                     period_ratio=[0.867, 1.3], physics="auto")
+    specs = {(s.amplitude, s.period_ratio): s for s in expand_runs(config)}
+    assert {s.model for s in specs.values()} == {"sph"} and len(specs) == 4
+    terms = {}
+    for point in (("0.01", "1.3"), ("0.03", "0.867")):
+        s = specs[point]
+        assert "--physics" in s.arguments() and "--fidelity" not in s.arguments()
+        numerics = tmp_path / "numerics.yaml"
+        numerics.write_text(yaml.safe_dump(dict(s.numerics)))
+        assert main(["run", *s.arguments(), "--numerics", str(numerics), "--out", str(tmp_path / "x.nc"),
+                     "--dry-run"]) == 0
+        record = yaml.safe_load(capsys.readouterr().out)
+        assert record["fingerprint"] == s.fingerprint and record["physics"] == "auto"
+        terms[point] = (record["settings"]["shifting"], record["settings"]["les"])
+    assert terms[("0.01", "1.3")] == ("none", False)  # quiet: no shifting, no LES
+    assert terms[("0.03", "0.867")][0] != "none" and terms[("0.03", "0.867")][1] is True
+    reference = {(s.amplitude, s.period_ratio): s for s in expand_runs({**config, "regions": [
+        {**config["regions"][0], "physics": "reference"}]})}
+    assert reference[("0.03", "0.867")].fingerprint == specs[("0.03", "0.867")].fingerprint  # nothing advised
+    assert reference[("0.01", "1.3")].fingerprint != specs[("0.01", "1.3")].fingerprint
+    for bad in ({"model": "modal", "resolution": None, "physics": "auto"}, {"fidelity": "auto", "physics": "auto"}):
+        with pytest.raises(InputError, match=r"regions\[0\]\.physics = 'auto'"):
+            expand_runs({**config, "regions": [{**config["regions"][0], **bad}]})
+    assert main(["run", "--model", "modal", "--physics", "auto", "--out", str(tmp_path / "m.nc"), "--dry-run"]) == 2

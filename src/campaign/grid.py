@@ -22,7 +22,9 @@ the ids of every later point of its chain and only those rerun.
 
 A region with ``fidelity: auto`` gets one model per point: its ``model`` is the ceiling and
 each point runs the cheapest valid model up to it (``campaign.fidelity.campaign``); the run
-file records the level and the reason.
+file records the level and the reason. An SPH region with ``physics: auto`` runs SPH at every point
+with the terms advised for its scene (LES and shifting, ``campaign run --physics auto``): the
+long-run setting (docs/stability.md).
 
 Paths are relative to the campaign's results folder, ``results/<name>/``.
 """
@@ -127,6 +129,8 @@ class RunSpec:
     period: float = 0.0
     fidelity: str = "fixed"
     ceiling: str = ""
+    physics: str = "reference"
+    """"reference", or "auto": the SPH terms follow the scene (``campaign run --physics auto``)."""
     config: Any = field(default=None, compare=False, repr=False)
     """The resolved ``campaign.config.RunConfig`` of the run (what ``campaign run`` will build)."""
     branch: str = "from_rest"
@@ -154,6 +158,8 @@ class RunSpec:
         args = ["--model", self.ceiling or self.model, "--amplitude", self.amplitude, "--period-ratio", self.period_ratio]
         if self.fidelity == "auto":
             args += ["--fidelity", "auto"]
+        if self.physics == "auto":
+            args += ["--physics", "auto"]
         if self.start_from:
             args += ["--adaptive-stop"]
         for key, value in self.options.items():
@@ -197,6 +203,13 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
     continuation = region.get("continuation", "none")
     if continuation not in CONTINUATIONS:
         raise InputError(f"{key}.continuation", continuation, f"must be one of {', '.join(CONTINUATIONS)}")
+    physics = region.get("physics", "reference")
+    if physics not in ("reference", "auto"):
+        raise InputError(f"{key}.physics", physics, "must be reference or auto")
+    if physics == "auto" and (model != "sph" or fidelity != "fixed" or continuation != "none"):
+        raise InputError(f"{key}.physics", physics, "auto needs model sph, fidelity fixed (fidelity auto advises the "
+                                                    f"terms itself) and continuation none (region model: {model}, "
+                                                    f"fidelity {fidelity}, continuation {continuation})")
     if continuation != "none":
         yield from _chains(key, region, model, options, numerics, fidelity, continuation)
         return
@@ -207,13 +220,17 @@ def _region_specs(index: int, region: Mapping[str, Any], config: Mapping[str, An
                 run_numerics = numerics
                 if fidelity == "auto":  # the point's model and, for SPH, its advised terms
                     values, run_numerics, _ = auto_run_options(values, numerics)
+                elif physics == "auto":  # SPH at every point, its terms advised for the scene
+                    from campaign.fidelity.campaign import physics_run_options
+
+                    run_numerics, _ = physics_run_options(values, numerics)
             except InputError as exc:
                 raise _in_region(key, exc) from None
             run = _run_config(key, values, run_numerics)
             yield RunSpec(
                 region=region["name"], model=run.model, amplitude=amplitude, period_ratio=ratio,
                 options=options, numerics=numerics, fingerprint=run.fingerprint(), period=run.scene.sway.period,
-                fidelity=fidelity, ceiling=model if fidelity == "auto" else "", config=run,
+                fidelity=fidelity, ceiling=model if fidelity == "auto" else "", physics=physics, config=run,
             )
 
 

@@ -90,6 +90,10 @@ def register(subparsers) -> None:
     p.add_argument("--fidelity", choices=("fixed", "auto"), default="fixed",
                    help="auto: --model is the most expensive model allowed; the cheapest valid one for the scene "
                         "runs (campaign.fidelity; the choice and its reasons go into the run file)")
+    p.add_argument("--physics", choices=("reference", "auto"), default="reference",
+                   help="SPH terms: reference (as the settings say) or auto (LES and shifting follow the scene, "
+                        "campaign.fidelity.physics; the long-run setting, docs/stability.md; the advice goes into "
+                        "the run file)")
     p.add_argument("--adaptive-stop", action="store_true",
                    help="stop once the running mean of the per-period maxima has converged and the free mode has "
                         "decayed (campaign.analysis.stopping); --periods is the maximum duration")
@@ -122,6 +126,13 @@ def main(args: argparse.Namespace) -> int:
         from campaign.fidelity.campaign import auto_run_options
 
         options, numerics, fidelity_attrs = auto_run_options(options, numerics)
+    if args.physics == "auto":
+        if args.fidelity == "auto" or args.from_run is not None or args.start_from is not None:
+            raise InputError("--physics", "auto", "advises the terms of a new SPH scene; --fidelity auto advises "
+                                                  "them itself, --from and --start-from keep the recorded terms")
+        from campaign.fidelity.campaign import physics_run_options
+
+        numerics, fidelity_attrs = physics_run_options(options, numerics)
     continued = args.start_from is not None
     if continued and options["ramp_periods"] is None:
         options["ramp_periods"] = CONTINUATION_RAMP_PERIODS

@@ -20,6 +20,11 @@ table, not a series; where it is valid the campaign's duffing theory table shows
   ``campaign.fidelity.physics.recommend_sph`` (LES, shifting) go into the ``sph`` numerics, under
   any key the caller's ``sph`` section sets (an override always wins), are logged, and the whole
   advice is recorded as the run-file attribute ``fidelity_sph_advice`` (JSON).
+- ``physics_run_options(options, numerics)``: ``physics: auto`` (``campaign run --physics auto``):
+  the model stays SPH at every point and only its terms follow the scene, as above. It is the
+  long-run setting: every shifting law with fixed masses gains energy over a 300 s record in a
+  quiet scene, and the advised terms (no shifting below the wave slope 0.1) keep such a run
+  within the stated bounds (docs/stability.md).
 """
 
 from __future__ import annotations
@@ -33,13 +38,18 @@ from campaign.errors import InputError
 from campaign.fidelity.choice import FidelityChoice, choose
 from campaign.fidelity.criteria import DEFAULT_THRESHOLDS, FidelityThresholds
 from campaign.fidelity.levels import RUN_LEVELS, levels_up_to
+from campaign.fidelity.measures import scene_measures
 from campaign.fidelity.physics import recommend_sph
 from campaign.scene import Scene
 
-__all__ = ["FIDELITY_MODES", "grid_choice", "auto_numerics", "auto_run_options"]
+__all__ = ["FIDELITY_MODES", "PHYSICS_MODES", "grid_choice", "auto_numerics", "auto_run_options",
+           "physics_run_options"]
 
 FIDELITY_MODES = ("fixed", "auto")
 """``fixed``: every point runs the given model; ``auto``: the model is the ceiling of the choice."""
+
+PHYSICS_MODES = ("reference", "auto")
+"""SPH terms of a run: ``reference``: as its settings say; ``auto``: LES and shifting follow the scene."""
 
 
 def grid_choice(scene: Scene, ceiling: str, resolution: int | None = None,
@@ -86,3 +96,22 @@ def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[
     else:
         chosen["resolution"] = None
     return chosen, numerics, attrs
+
+
+def physics_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[str, Any]] | None = None,
+                        thresholds: FidelityThresholds = DEFAULT_THRESHOLDS
+                        ) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
+    """The numerics of an SPH run whose terms follow its scene, and the attributes recording it.
+
+    ``options`` are ``campaign run`` options of model sph; the advised changes of ``recommend_sph``
+    go into the ``sph`` section under every key it sets itself (an override always wins).
+    """
+    if (options.get("model") or "sph") != "sph":
+        raise InputError("physics", "auto", f"applies to model sph only (model: {options.get('model')})")
+    out = {k: dict(v) for k, v in (numerics or {}).items()}
+    base = build_run_config({**options, "model": "sph"}, out)
+    own = dict(out.get("sph", {}))
+    advice = recommend_sph(base.scene, scene_measures(base.scene, thresholds.damping), base=base.settings,
+                           thresholds=thresholds, overrides=own)
+    out["sph"] = {**{a.name: a.value for a in advice.advice if a.source == "auto" and a.changed}, **own}
+    return out, {"physics": "auto", "fidelity_sph_advice": json.dumps([a.to_dict() for a in advice.advice])}
