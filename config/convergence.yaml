@@ -54,6 +54,9 @@ regions:
   - {name: lesfs_a01, model: sph, resolution: 20, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: lesfs40_a01, model: sph, resolution: 40, numerics: {les_wall_strain: free_slip}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   # --- the balanced shifting law on every scene, at N = 10 and 20 (a candidate default) ---
+  - {name: lamwall10_a01, model: sph, resolution: 10, numerics: {les_wall_stress: laminar}, amplitude: 0.01, period_ratio: 1.044}
+  - {name: lamwall_a01, model: sph, resolution: 20, numerics: {les_wall_stress: laminar}, amplitude: 0.01, period_ratio: 1.044}
+  - {name: lamwall40_a01, model: sph, resolution: 40, numerics: {les_wall_stress: laminar}, amplitude: 0.01, period_ratio: 1.044}
   - {name: balanced10_a01, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
   - {name: balanced10_a03, model: sph, resolution: 10, numerics: {shifting: sun2019_balanced}, amplitude: 0.03, period_ratio: 0.867}
   - {name: balanced_a01, model: sph, resolution: 20, numerics: {shifting: sun2019_balanced}, amplitude: 0.01, period_ratio: [0.55, 1.044, 1.5]}
