@@ -11,12 +11,26 @@ import math
 
 from numba import njit
 
-__all__ = ["REASONS", "DENSITY_BOUNDS", "scan_state"]
+__all__ = ["REASONS", "DENSITY_BOUNDS", "particle_code", "scan_state"]
 
 DENSITY_BOUNDS = (0.7, 1.3)
 """Allowed rho / rho0."""
 
 REASONS = {1: "NaN or infinite value", 2: "particle outside the tank", 3: "density outside [0.7, 1.3] rho0"}
+
+
+@njit(cache=True, inline="always")
+def particle_code(x, y, u, v, rho, length, height, rho0):
+    """Failure code of one particle (0 ok, else a key of REASONS), tested in the order of REASONS;
+    the CPU scan and the CUDA backend's per-step check (sph.cuda.kernels) share it."""
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(u) and math.isfinite(v) and math.isfinite(rho)):
+        return 1
+    if x < 0.0 or x > length or y < 0.0 or y > height:
+        return 2
+    ratio = rho / rho0
+    if ratio < 0.7 or ratio > 1.3:
+        return 3
+    return 0
 
 
 @njit(cache=True)
@@ -25,18 +39,13 @@ def scan_state(x, y, u, v, rho, length, height, rho0):
     umax = 0.0
     dmax = 0.0
     for i in range(x.size):
-        if not (math.isfinite(x[i]) and math.isfinite(y[i]) and math.isfinite(u[i])
-                and math.isfinite(v[i]) and math.isfinite(rho[i])):
-            return 1, i, umax, dmax
-        if x[i] < 0.0 or x[i] > length or y[i] < 0.0 or y[i] > height:
-            return 2, i, umax, dmax
-        ratio = rho[i] / rho0
-        if ratio < 0.7 or ratio > 1.3:
-            return 3, i, umax, dmax
+        code = particle_code(x[i], y[i], u[i], v[i], rho[i], length, height, rho0)
+        if code:
+            return code, i, umax, dmax
         s = u[i] * u[i] + v[i] * v[i]
         if s > umax:
             umax = s
-        d = abs(ratio - 1.0)
+        d = abs(rho[i] / rho0 - 1.0)
         if d > dmax:
             dmax = d
     return 0, -1, math.sqrt(umax), dmax

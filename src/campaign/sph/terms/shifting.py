@@ -16,7 +16,7 @@ from numba import njit
 
 __all__ = ["LAW_CODES", "LAW_OFF", "LAW_SUN2019", "LAW_BALANCED", "LAW_FLOW", "SHIFT_ZERO_LAMBDA",
            "SHIFT_PROJECT_LAMBDA", "BAND_OFF", "BAND_TANGENTIAL", "BAND_NONE", "RULE_CODES", "shift_weight",
-           "in_band", "shift_rule", "band_rule", "balance", "tangential", "flow_speed_ratio"]
+           "in_band", "shift_rule", "band_rule", "balance", "tangential", "flow_speed_ratio", "speed_ratio"]
 
 LAW_OFF, LAW_SUN2019, LAW_BALANCED, LAW_FLOW = 0, 1, 2, 3
 """Shifting laws (settings.SHIFTING_LAWS): none, Sun 2019, Sun 2019 balanced (``balance``), and
@@ -134,4 +134,11 @@ def flow_speed_ratio(u, v, u_scale):
         s2 = u[i] * u[i] + v[i] * v[i]
         if s2 > m2:
             m2 = s2
-    return min(math.sqrt(m2), u_scale) / u_scale
+    return speed_ratio(m2, u_scale)
+
+
+@njit(cache=True, inline="always")
+def speed_ratio(max_speed2, u_scale):
+    """min(sqrt(max_speed2), U_max) / U_max from the largest squared speed (m^2/s^2): the flow law's
+    factor once the maximum is known (the CUDA backend reduces it on the device)."""
+    return min(math.sqrt(max_speed2), u_scale) / u_scale
