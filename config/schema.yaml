@@ -114,7 +114,12 @@ properties:
         periods: {description: "duration (forcing periods; default: the top-level periods)", type: number, exclusiveMinimum: 0, maximum: 10000}
         transient_periods: {description: "WEFD transient (forcing periods; default: the top-level transient_periods)", type: number, minimum: 0}
         resolution: {description: "SPH resolution N = h/dr (model sph only)", type: integer, minimum: 4, maximum: 1000}
-        numerics: {description: "model settings (keys of the model's settings class)", type: object, default: {}}
+        numerics:
+          description: "model settings (keys of the model's settings class)"
+          type: object
+          default: {}
+          properties:
+            backend: {description: "model sph: where the solver runs, cpu or cuda (a GPU, the extra .[cuda]); the same run ids either way (docs/solver.md 14)", enum: [cpu, cuda]}
         mem_mb: {description: "memory per run job of this region (MB; default: the top-level mem_mb)", type: integer, minimum: 100}
         runtime: {description: "wall-time request per run job of this region (minutes; default: the top-level runtime)", type: integer, minimum: 1}
         threads: {description: "threads per run job of this region (default: the top-level threads)", type: integer, minimum: 1, maximum: 256}

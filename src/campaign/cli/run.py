@@ -63,6 +63,9 @@ def register(subparsers) -> None:
     p.add_argument("--samples-per-period", type=_integer,
                    help=f"probe samples per forcing period (default {RUN_DEFAULTS['samples_per_period']})")
     p.add_argument("--resolution", type=_integer, help="SPH resolution N = fill depth / particle spacing (default 40)")
+    p.add_argument("--backend", choices=("cpu", "cuda"),
+                   help="where the SPH solver runs (default: the numerics' backend, cpu): cuda needs the extra "
+                        ".[cuda] and a GPU; the same physics and run id (docs/solver.md 14)")
     p.add_argument("--numerics", type=Path, metavar="FILE.yaml", help="model settings: sections sph:, modal:, linear:")
     p.add_argument("--from", dest="from_run", type=Path, metavar="RUN.nc",
                    help="rerun the configuration recorded in a run file (other options override it)")
@@ -110,7 +113,7 @@ def register(subparsers) -> None:
 
 
 SCENE_OPTIONS = ("model", "amplitude", "period_ratio", "fill_depth", "tank_length", "tank_height", "ramp_periods",
-                 "gravity", "probes", "periods", "samples_per_period", "resolution")
+                 "gravity", "probes", "periods", "samples_per_period", "resolution", "backend")
 
 
 def main(args: argparse.Namespace) -> int:

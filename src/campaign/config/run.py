@@ -147,13 +147,16 @@ class RunConfig:
 
     def record(self) -> dict[str, Any]:
         """All of the configuration as plain values (what the fingerprint hashes), less the settings
-        at their ``FINGERPRINT_NEUTRAL`` value (fields added later, at the value that reproduces the
+        that never change the results (``FINGERPRINT_EXCLUDED``: the SPH backend) and those at their
+        ``FINGERPRINT_NEUTRAL`` value (fields added later, at the value that reproduces the
         solver before them: the runs computed before keep their ids). A continued run adds
         ``start_from``: its predecessor's fingerprint, and leaves out its sway's phase and previous
         sine, which follow from the predecessor, so a campaign can name a chain's runs before any
         of them has run."""
         neutral = getattr(type(self.settings), "FINGERPRINT_NEUTRAL", {})
-        settings = {k: v for k, v in self.settings.to_dict().items() if not (k in neutral and v == neutral[k])}
+        excluded = getattr(type(self.settings), "FINGERPRINT_EXCLUDED", ())
+        settings = {k: v for k, v in self.settings.to_dict().items()
+                    if k not in excluded and not (k in neutral and v == neutral[k])}
         scene = scene_record(self.scene)
         if self.start is not None:  # both follow from the predecessor (its fingerprint) and where it ended
             scene.pop("phase", None)
@@ -247,10 +250,11 @@ def build_run_config(
     """A RunConfig from option values (None: not given), over ``base`` or the documented defaults.
 
     ``options`` keys: ``model``, ``amplitude``, ``period_ratio``, the SCENE_DEFAULTS and
-    RUN_DEFAULTS keys, and ``resolution`` (SPH only). ``numerics`` is a read --numerics file; its
-    section for the chosen model overrides the base settings, and ``resolution`` overrides that.
+    RUN_DEFAULTS keys, ``resolution`` and ``backend`` (SPH only). ``numerics`` is a read --numerics
+    file; its section for the chosen model overrides the base settings, and ``resolution`` and
+    ``backend`` override that.
     """
-    allowed = ("model", "amplitude", "period_ratio", *SCENE_DEFAULTS, *RUN_DEFAULTS, "resolution")
+    allowed = ("model", "amplitude", "period_ratio", *SCENE_DEFAULTS, *RUN_DEFAULTS, "resolution", "backend")
     for key, value in options.items():
         if key not in allowed:
             raise InputError(_option(key), value, f"unknown option; allowed: {', '.join(_option(k) for k in allowed)}")
@@ -291,6 +295,10 @@ def build_run_config(
         if model != "sph":
             raise InputError("--resolution", given["resolution"], "applies to --model sph only")
         settings_values["resolution"] = given["resolution"]
+    if "backend" in given:
+        if model != "sph":
+            raise InputError("--backend", given["backend"], "applies to --model sph only")
+        settings_values["backend"] = given["backend"]
     try:
         settings = settings_from_dict(model, settings_values)
     except InputError as exc:

@@ -95,6 +95,7 @@ def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[
         attrs["fidelity_sph_advice"] = json.dumps([a.to_dict() for a in advice.advice])
     else:
         chosen["resolution"] = None
+        chosen["backend"] = None  # --backend applies to the SPH model only
     return chosen, numerics, attrs
 
 

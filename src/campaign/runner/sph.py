@@ -275,6 +275,7 @@ def run_sph(config: RunConfig, out: Path, controls: RunControls, progress: Progr
         "wall_time": wall_before + driver.wall,
         **driver.cpu_record(),
         "ghost_particle_count": int(sim.n_ghosts),
+        "device": sim.device,
         **_c0_check(float(sim.model.sound_speed), diagnostics),
         **_bounds(sim, np.asarray(eta), diagnostics),
         **(failure or {}),

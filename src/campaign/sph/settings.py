@@ -30,6 +30,7 @@ __all__ = [
     "DT_LENGTHS",
     "PROBE_METHODS",
     "WALL_CROSSINGS",
+    "BACKENDS",
     "INTEGRATORS",
 ]
 
@@ -93,6 +94,15 @@ WALL_CROSSINGS = {
     "stop": "any particle beyond a wall stops the run (particle outside the tank)",
 }
 """What a particle crossing a mirror wall does (walls.reflect_crossings)."""
+
+BACKENDS = {
+    "cpu": "numba on the CPU cores (parallel sweeps, --threads)",
+    "cuda": "numba-cuda on one NVIDIA GPU, the state kept on the device (needs the optional extra .[cuda] and a "
+            "CUDA driver; docs/solver.md 14)",
+}
+"""Where the solver runs. The same equations and settings on either: the backend is left out of the
+run's fingerprint (``FINGERPRINT_EXCLUDED``), so a campaign can mix CPU and GPU jobs and a checkpoint
+of one resumes on the other."""
 
 DT_LENGTHS = {
     "support": "time-step bounds written with the kernel support R = 2h (the reference study's form)",
@@ -177,6 +187,7 @@ class SPHSettings:
     thrown more than dr/2 beyond a wall in one step still stops the run.
     compressibility_margin: the run fails when 10 max(|u|, sqrt(p/rho0)) exceeds this times c0.
     min_dt_ratio: the run fails when the bound on dt falls below this times h / c0.
+    backend: a key of BACKENDS: where the solver runs (the same physics; not in the fingerprint).
     """
 
     resolution: int = 40
@@ -223,6 +234,12 @@ class SPHSettings:
     wall_crossing: str = "reflect"
     compressibility_margin: float = 1.5
     min_dt_ratio: float = 0.05
+    backend: str = "cpu"
+
+    FINGERPRINT_EXCLUDED = ("backend",)
+    """Fields that never change the results (where the solver runs): a run's fingerprint
+    (campaign.config.RunConfig.record) leaves them out at every value, so a run computed on a GPU has
+    the id of the same run on the CPU, and either's checkpoint resumes on the other."""
 
     FINGERPRINT_NEUTRAL = {"mass_flux": False, "les_wall_strain": "no_slip", "les_wall_stress": "ghost"}
     """Fields added after run files existed, at the value that reproduces the solver before them: a
@@ -255,6 +272,7 @@ class SPHSettings:
             "dt_length": DT_LENGTHS,
             "probe_method": PROBE_METHODS,
             "wall_crossing": WALL_CROSSINGS,
+            "backend": BACKENDS,
         }
         for name, registry in choices.items():
             if getattr(self, name) not in registry:

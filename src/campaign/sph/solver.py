@@ -93,17 +93,25 @@ class _System:
                          sim.force(t)[0], momentum, continuity)
 
     def choose_dt(self, rates: Rates, state) -> float:
+        speed = math.sqrt(float(np.max(state[2] ** 2 + state[3] ** 2)))
+        return self.dt_from(speed, math.sqrt(float(rates.acc2.max())), float(rates.numax.max()),
+                            float(rates.nudmax.max()), lambda: int(np.argmax(rates.acc2)))
+
+    def dt_from(self, speed: float, acceleration: float, viscosity: float, diffusivity: float,
+                particle: Callable[[], int]) -> float:
+        """The step (s) from the largest speed (m/s), acceleration (m/s^2), momentum and density
+        diffusivities (m^2/s) of the state and rates at the start of the step, shortened to land
+        on the next sample (``cap``); ``particle()`` names the particle of a time-step failure.
+        (The CUDA backend reduces the maxima on the device and calls this too.)"""
         s = self.sim.settings
         m = self.sim.model
-        speed = math.sqrt(float(np.max(state[2] ** 2 + state[3] ** 2)))
-        bound = time_step_bound(m.dt_length, m.sound_speed, speed, math.sqrt(float(rates.acc2.max())),
-                                float(rates.numax.max()), float(rates.nudmax.max()),
+        bound = time_step_bound(m.dt_length, m.sound_speed, speed, acceleration, viscosity, diffusivity,
                                 s.cfl_acoustic, s.cfl_force, s.cfl_viscous, s.cfl_diffusion)
         self.bound = bound
         dt = bound.dt
         floor = s.min_dt_ratio * m.h / m.sound_speed
         if not math.isfinite(dt) or dt < floor:
-            i = int(np.argmax(rates.acc2))
+            i = particle()
             raise SolverDivergence(f"time step {dt:.3g} s below {s.min_dt_ratio} h/c0 = {floor:.3g} s "
                                    f"(limited by the {bound.limiting} bound)", self.sim.time, self.sim.steps, i)
         cap = self.cap
@@ -158,6 +166,13 @@ class Simulation:
         self._budget_mass_flux = 0.0 if self.energy_budget else math.nan
         self._reflections = 0
         self._flipped = np.zeros(st.x.size, np.int8)
+        self._device = None
+        self.device = "cpu"
+        if settings.backend == "cuda":  # numba.cuda is imported only here (campaign.sph.cuda)
+            from campaign.sph.cuda.backend import DeviceRun
+
+            self._device = DeviceRun(self)
+            self.device = self._device.device
         self._sample()
 
     # ----------------------------------------------------------------- public API
@@ -167,6 +182,7 @@ class Simulation:
 
     @property
     def n_ghosts(self) -> int:
+        self._sync()
         nl = self._system.nlist
         return nl.n_ghosts if nl.x_built is not None else 0
 
@@ -184,11 +200,14 @@ class Simulation:
             self.step(t_end)
             if progress is not None and self.steps % PROGRESS_EVERY == 0:
                 progress(self)
+        self._sync()  # the CUDA backend judges the last step's checks here
         if progress is not None:
             progress(self)
 
     def step(self, t_limit: float = math.inf) -> float:
         """One time step (not beyond ``t_limit`` s nor the next sample time); returns dt (s)."""
+        if self._device is not None:
+            return self._device.step(self, t_limit)
         interval = self.settings.sort_interval
         if interval and self.steps % interval == 0:
             self._sort_in_memory()
@@ -238,6 +257,7 @@ class Simulation:
         """Fluid particles now, in lattice order (particle k is the k-th of the initial lattice,
         whatever memory order the solver keeps): x, y (m), u, v (m/s, tank frame), p (Pa),
         rho (kg/m^3), mass (kg/m)."""
+        self._sync()
         x, y, u, v, rho = (self._in_lattice_order(a) for a in self._state)
         c2 = self.model.sound_speed**2
         return {"x": x, "y": y, "u": u, "v": v, "p": c2 * (rho - self.settings.density), "rho": rho,
@@ -246,6 +266,7 @@ class Simulation:
     def particles_outside(self) -> int:
         """Fluid particles now outside the tank [0, L] x [0, H] (the solver stops on any, so a
         running simulation has none; a stability check counts them anyway)."""
+        self._sync()
         x, y = self._state[0], self._state[1]
         m = self.model
         return int(np.count_nonzero((x < 0.0) | (x > m.length) | (y < 0.0) | (y > m.height)))
@@ -261,15 +282,19 @@ class Simulation:
         self._series_t = []
         self._series_eta = []
         self._diag = {k: [] for k in DIAGNOSTICS}
+        self._sync()
         self._work = 0.0
         if self.energy_budget:
             self._budget = np.zeros(N_RAW)
             self._budget_mass_flux = 0.0
         self._reflections = 0
+        if self._device is not None:
+            self._device.push(self)
         self._sample()
 
     def get_state(self) -> dict:
         """Everything needed to continue bit for bit (arrays, floats and ints only)."""
+        self._sync()
         x, y, u, v, rho = self._state
         nl = self._system.nlist
         t, eta = self.series()
@@ -320,6 +345,8 @@ class Simulation:
         sim._system.evaluations = int(state["evaluations"])
         sim._system.nlist.builds = int(state["neighbour_builds"])
         sim.integrator.restore(state)
+        if sim._device is not None:
+            sim._device.push(sim)
         return sim
 
     # ----------------------------------------------------------------- internals
@@ -359,7 +386,10 @@ class Simulation:
         order = np.asarray(order, dtype=np.int64)
         if order.shape != (self.n_fluid,) or not np.array_equal(np.sort(order), np.arange(self.n_fluid)):
             raise InputError("order", f"(array of {order.size})", f"a permutation of 0 ... {self.n_fluid - 1}")
+        self._sync()
         self._permute(order)
+        if self._device is not None:
+            self._device.push(self)
 
     def _permute(self, order: np.ndarray) -> None:
         """``reorder`` without the check (the column sort's order is a permutation by construction)."""
@@ -374,6 +404,7 @@ class Simulation:
     def _extended(self):
         """Fluid-then-ghost positions and volumes at the current time, and the neighbour lists (for
         the probes)."""
+        self._sync()
         x, y, u, v, rho = self._state
         nl = self._system.nlist
         nl.update(x, y)
@@ -433,16 +464,38 @@ class Simulation:
         for k in DIAGNOSTICS:
             self._diag[k].append(values[k])
 
+    def _sync(self) -> None:
+        """With the CUDA backend: judge the last step's checks and copy the device state into the
+        host arrays (``_state``, ``mass``, ``_ids``, the lists and counters) when they are stale."""
+        if self._device is not None:
+            self._device.pull(self)
+
     def _check(self) -> None:
+        if self._device is not None:
+            self._device.check(self)
+            return
+        umax = self._scan()
+        self._compressibility(umax, float(self._state[4].max()))
+
+    def _scan(self) -> float:
+        """The failure scan of the host state (sph.checks.scan_state); returns max |u| (m/s)."""
         x, y, u, v, rho = self._state
         m = self.model
-        s = self.settings
-        code, i, umax, _ = scan_state(x, y, u, v, rho, m.length, m.height, s.density)
+        code, i, umax, _ = scan_state(x, y, u, v, rho, m.length, m.height, self.settings.density)
         if code:
             raise SolverDivergence(REASONS[code], self.time, self.steps, int(self._ids[i]))
-        pmax = m.sound_speed**2 * (float(rho.max()) - s.density)
+        return umax
+
+    def _compressibility(self, umax: float, rho_max: float) -> None:
+        """The weakly compressible rule from max |u| (m/s) and max rho (kg/m^3)."""
+        m = self.model
+        s = self.settings
+        pmax = m.sound_speed**2 * (rho_max - s.density)
         need = s.sound_speed_factor * max(umax, math.sqrt(max(pmax, 0.0) / s.density))
         if need > s.compressibility_margin * m.sound_speed:
+            if self._device is not None:
+                self._device.pull(self)
+            x, y, u, v, rho = self._state
             i = int(np.argmax(np.maximum(u * u + v * v, (m.sound_speed**2 * (rho - s.density)) / s.density)))
             raise SolverDivergence(
                 f"weakly compressible rule broken: {s.sound_speed_factor:g} max(|u|, sqrt(p/rho0)) = {need:.3g} m/s "
