@@ -171,7 +171,12 @@ def main(args: argparse.Namespace) -> int:
             raise InputError("--" + exc.field.replace("stop.", "stop-").replace("_periods", "-periods")
                              .replace("window-periods", "window"), exc.value, exc.allowed) from None
     estimate = {}
-    if config.model == "sph":
+    if config.model == "sph" and config.settings.backend == "cuda":
+        if not args.dry_run:  # fail in one line before anything runs; no CPU calibration for a GPU run
+            from campaign.sph.cuda import require
+
+            require()
+    elif config.model == "sph":
         estimate = _sph_estimate(config, controls.threads, quiet=args.quiet and not args.dry_run)
     if args.dry_run:
         print(yaml.safe_dump({**config.record(), "fingerprint": config.fingerprint(), **fidelity_attrs, **estimate},

@@ -1,0 +1,191 @@
+"""The CUDA backend (docs/solver.md 14) without a GPU: numba-cuda's simulator runs its kernels.
+
+The simulator is chosen when numba.cuda is first imported (NUMBA_ENABLE_CUDASIM), so every run of
+the device path happens in a subprocess with that variable set; this process never imports
+numba.cuda. The equivalence runs are those of benchmarks/gpu_check.py (its ``--parts
+equivalence``), which the GPU check repeats on a real device with more steps. Its tolerance is
+1e-9 of each quantity's scale (gpu_check.TOLERANCE says why); the simulator reproduces the CPU bit
+for bit (measured: 0 for the particles and probes of every case, 1.6e-16 for the frame work,
+whose device sum runs in another order than numpy's dot).
+
+Times on the 2-core box with a warm numba cache: about 25 s (reference, 8 steps), 15 s (fast,
+12 steps), 20 s (restarts across backends); the other switches and the script's smoke run are
+slow-marked (about 60 s and 55 s).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+
+from campaign.config import build_run_config
+from campaign.config.campaign_file import load_schema
+from campaign.errors import InputError
+from campaign.sph import SPHSettings
+from campaign.sph.settings import BACKENDS
+
+REPO = Path(__file__).resolve().parents[1]
+GPU_CHECK = REPO / "benchmarks" / "gpu_check.py"
+
+
+def _simulated(args: list[str], timeout: float = 300, simulator: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "NUMBA_ENABLE_CUDASIM": "1" if simulator else "0"}
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=timeout, env=env,
+                          cwd=REPO)
+
+
+def _equivalence(cases: str, steps: int, tmp_path) -> list[dict]:
+    done = _simulated([str(GPU_CHECK), "--parts", "equivalence", "--cases", cases, "--eq-resolution", "6",
+                       "--eq-steps", str(steps), "--out", str(tmp_path)])
+    assert done.returncode == 0, done.stdout + done.stderr
+    rows = json.loads((tmp_path / "gpu_check.json").read_text())["equivalence"]
+    assert [r["case"] for r in rows] == cases.split(",")
+    return rows
+
+
+@pytest.mark.parametrize("case, steps", [("reference", 8), ("fast", 12)])
+def test_device_path_equals_the_cpu_path_under_the_simulator(case, steps, tmp_path):
+    (row,) = _equivalence(case, steps, tmp_path)
+    assert row["device"] == "numba CUDA simulator"
+    assert row["ok"] and row["worst"] <= 1e-9, row
+    for key in ("x", "y", "u", "v", "rho", "mass", "eta", "time"):
+        assert row[key] == 0.0, (key, row)  # the same operations in the same order: bit for bit
+
+
+@pytest.mark.slow
+def test_device_path_equals_the_cpu_path_with_the_other_switches(tmp_path):
+    rows = _equivalence("reference-switches,fast-switches", 6, tmp_path)
+    for row in rows:
+        assert row["ok"], row
+        for key in ("x", "y", "u", "v", "rho", "mass", "eta"):
+            assert row[key] == 0.0, (key, row)
+
+
+RESTART = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    from campaign.config import build_run_config
+    from campaign.io.checkpoint import load_checkpoint_for, write_checkpoint
+    from campaign.sph import Simulation
+
+    path = sys.argv[1]
+    def config(backend):
+        return build_run_config({"model": "sph", "amplitude": 0.01, "period_ratio": 1.044, "resolution": 6,
+                                 "backend": backend}, {"sph": {"integrator": "verlet", "density_diffusion": "antuono",
+                                                               "les": False, "van_driest": False, "sort_interval": 3}})
+    def run(first, second, k):
+        a = config(first)
+        sim = Simulation(a.scene, a.settings, a.output_interval)
+        for _ in range(k):
+            sim.step()
+        write_checkpoint(path, a.fingerprint(), a.record(), sim.get_state())
+        b = config(second)
+        found = load_checkpoint_for(path, b.fingerprint(), b.record())
+        resumed = Simulation.from_state(b.scene, b.settings, b.output_interval, found.state)
+        for _ in range(k):
+            resumed.step()
+        return resumed
+    ref = config("cpu")
+    whole = Simulation(ref.scene, ref.settings, ref.output_interval)
+    for _ in range(8):
+        whole.step()
+    out = {"same_fingerprint": config("cpu").fingerprint() == config("cuda").fingerprint()}
+    for first, second in (("cpu", "cuda"), ("cuda", "cpu")):
+        sim = run(first, second, 4)
+        p, q = whole.particles(), sim.particles()
+        out[first + "->" + second] = {
+            "steps": sim.steps, "time": sim.time - whole.time, "device": sim.device,
+            "state": max(float(np.max(np.abs(p[k] - q[k]))) for k in p),
+            "eta": float(np.max(np.abs(whole.series()[1] - sim.series()[1]))),
+            "builds": [int(whole.diagnostics()["neighbour_builds"][-1]), int(sim.diagnostics()["neighbour_builds"][-1])],
+        }
+    print(json.dumps(out))
+""")
+
+
+def test_a_checkpoint_of_either_backend_resumes_on_the_other(tmp_path):
+    script = tmp_path / "restart.py"
+    script.write_text(RESTART)
+    done = _simulated([str(script), str(tmp_path / "run.nc.ckpt")])
+    assert done.returncode == 0, done.stdout + done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out["same_fingerprint"]
+    for way in ("cpu->cuda", "cuda->cpu"):
+        row = out[way]
+        assert row["steps"] == 8 and row["time"] == 0.0, row
+        assert row["state"] == 0.0 and row["eta"] == 0.0, row  # Verlet's carried rates and the lists travel too
+        assert row["builds"][0] == row["builds"][1], row
+    assert out["cpu->cuda"]["device"] == "numba CUDA simulator" and out["cuda->cpu"]["device"] == "cpu"
+
+
+def test_backend_is_left_out_of_the_fingerprint_and_recorded_in_the_settings():
+    options = {"model": "sph", "amplitude": 0.01, "period_ratio": 1.044, "resolution": 10}
+    cpu = build_run_config(options)
+    cuda = build_run_config({**options, "backend": "cuda"})
+    from_file = build_run_config(options, {"sph": {"backend": "cuda"}})
+    assert cpu.fingerprint() == cuda.fingerprint() == from_file.fingerprint()
+    assert "backend" not in cuda.record()["settings"]
+    assert cuda.settings.to_dict()["backend"] == from_file.settings.backend == "cuda"
+    other = build_run_config(options, {"sph": {"backend": "cuda", "delta": 0.2}})
+    assert other.fingerprint() != cpu.fingerprint()  # the other settings still count
+
+
+def test_bad_backend_values_name_the_key():
+    with pytest.raises(InputError, match=r"sph.backend = 'gpu': one of cpu, cuda"):
+        SPHSettings(backend="gpu")
+    with pytest.raises(InputError, match=r"--backend = 'cuda': applies to --model sph only"):
+        build_run_config({"model": "linear", "amplitude": 0.01, "period_ratio": 1.5, "backend": "cuda"})
+
+
+def test_the_schema_and_the_numerics_file_know_the_backends():
+    schema = load_schema(REPO / "config" / "schema.yaml")
+    numerics = schema["properties"]["regions"]["items"]["properties"]["numerics"]
+    assert numerics["properties"]["backend"]["enum"] == list(BACKENDS)
+    assert yaml.safe_load((REPO / "config" / "numerics" / "sph.yaml").read_text())["sph"]["backend"] == "cpu"
+
+
+NO_GPU = textwrap.dedent("""
+    import sys
+    if sys.argv[1] == "no-numba-cuda":
+        sys.modules["numba_cuda"] = None  # as if the optional extra were not installed
+    from campaign.cli import main
+    sys.exit(main(["run", "--model", "sph", "--amplitude", "0.01", "--period-ratio", "1.044", "--resolution", "6",
+                   "--periods", "0.1", "--backend", "cuda", "--quiet", "--out", sys.argv[2]]))
+""")
+
+
+@pytest.mark.parametrize("case, message", [
+    ("no-gpu", "sph.backend = 'cuda': needs a CUDA GPU, its driver and the CUDA toolkit (NVVM): numba-cuda found "
+               "none on this machine; use sph.backend: cpu"),
+    ("no-numba-cuda", "sph.backend = 'cuda': needs numba-cuda: install the optional extra '.[cuda]'"),
+])
+def test_campaign_run_on_a_machine_without_what_cuda_needs_fails_with_one_line(case, message, tmp_path):
+    script = tmp_path / "run.py"
+    script.write_text(NO_GPU)
+    done = _simulated([str(script), case, str(tmp_path / "run.nc")], simulator=False, timeout=120)
+    if case == "no-gpu" and done.returncode == 0:
+        pytest.skip("this machine has a CUDA GPU")
+    assert done.returncode == 2, done.stdout + done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and message in lines[0], done.stderr
+    assert not (tmp_path / "run.nc").exists()
+
+
+@pytest.mark.slow
+def test_gpu_check_smoke_run_on_the_simulator_resumes_its_resonant_runs(tmp_path):
+    first = _simulated(["benchmarks/gpu_check.py", "--smoke", "--out", str(tmp_path)], timeout=600)
+    assert first.returncode == 0, first.stdout + first.stderr
+    report = json.loads((tmp_path / "gpu_check.json").read_text())
+    assert [r["ok"] for r in report["equivalence"]] == [True, True]
+    assert report["throughput"][0]["ratio"] > 0
+    assert {p.name for p in tmp_path.iterdir()} >= {"gpu_check.json", "table.txt", "resonant_n6a.npz",
+                                                    "resonant_n6b.npz", "resonant_n6b_state.npz"}
+    again = _simulated(["benchmarks/gpu_check.py", "--smoke", "--parts", "resonant", "--resume", "--out", str(tmp_path)])
+    assert again.returncode == 0, again.stdout + again.stderr
+    rows = json.loads((tmp_path / "gpu_check.json").read_text())["resonant"]
+    assert all(r["resumed_from"] > 0 and r["steps"] == r0["steps"] for r, r0 in zip(rows, report["resonant"]))
