@@ -1,4 +1,4 @@
-"""The CUDA backend on a GPU in one go (docs/solver.md 14): equivalence with the CPU, throughput,
+"""The CUDA backend on a GPU in one go (docs/solver.md 15): equivalence with the CPU, throughput,
 and the resonant scene. Prints a table and writes it with the results to one folder.
 
 Parts (``--parts``, all by default):

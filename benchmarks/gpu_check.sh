@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The CUDA backend's GPU check in one go (benchmarks/README.md, docs/solver.md 14): equivalence
+# The CUDA backend's GPU check in one go (benchmarks/README.md, docs/solver.md 15): equivalence
 # with the CPU, throughput at N = 40 / 80 / 160 against this machine's CPU cores, and the resonant
 # scene at N = 80 (16 periods) and N = 160 (what is left of the budget), under 10 minutes.
 #

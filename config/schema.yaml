@@ -119,7 +119,7 @@ properties:
           type: object
           default: {}
           properties:
-            backend: {description: "model sph: where the solver runs, cpu or cuda (a GPU, the extra .[cuda]); the same run ids either way (docs/solver.md 14)", enum: [cpu, cuda]}
+            backend: {description: "model sph: where the solver runs, cpu or cuda (a GPU, the extra .[cuda]); the same run ids either way (docs/solver.md 15)", enum: [cpu, cuda]}
         mem_mb: {description: "memory per run job of this region (MB; default: the top-level mem_mb)", type: integer, minimum: 100}
         runtime: {description: "wall-time request per run job of this region (minutes; default: the top-level runtime)", type: integer, minimum: 1}
         threads: {description: "threads per run job of this region (default: the top-level threads)", type: integer, minimum: 1, maximum: 256}

@@ -1,4 +1,4 @@
-"""The CUDA backend (docs/solver.md 14) without a GPU: numba-cuda's simulator runs its kernels.
+"""The CUDA backend (docs/solver.md 15) without a GPU: numba-cuda's simulator runs its kernels.
 
 The simulator is chosen when numba.cuda is first imported (NUMBA_ENABLE_CUDASIM), so every run of
 the device path happens in a subprocess with that variable set; this process never imports
@@ -8,9 +8,9 @@ equivalence``), which the GPU check repeats on a real device with more steps. It
 for bit (measured: 0 for the particles and probes of every case, 1.6e-16 for the frame work,
 whose device sum runs in another order than numpy's dot).
 
-Times on the 2-core box with a warm numba cache: about 25 s (reference, 8 steps), 15 s (fast,
-12 steps), 20 s (restarts across backends); the other switches and the script's smoke run are
-slow-marked (about 60 s and 55 s).
+Times on the 2-core box with a warm numba cache: about 21 s (reference, 8 steps), 13 s (fast,
+12 steps), 21 s (the other switches, 6 steps each), 12 s (restarts across backends); the
+script's smoke run is slow-marked (about 50 s).
 """
 
 import json
@@ -57,7 +57,6 @@ def test_device_path_equals_the_cpu_path_under_the_simulator(case, steps, tmp_pa
         assert row[key] == 0.0, (key, row)  # the same operations in the same order: bit for bit
 
 
-@pytest.mark.slow
 def test_device_path_equals_the_cpu_path_with_the_other_switches(tmp_path):
     rows = _equivalence("reference-switches,fast-switches", 6, tmp_path)
     for row in rows:

@@ -91,5 +91,5 @@ sph:
   compressibility_margin: 1.5
   # fail when the dt bound < min_dt_ratio h / c0; allowed: 0 ... 1
   min_dt_ratio: 0.05
-  # where the solver runs (docs/solver.md 14): `cuda` needs the extra `.[cuda]` and a GPU; the same physics, not in the run id; allowed: `cpu`, `cuda`
+  # where the solver runs (docs/solver.md 15): `cuda` needs the extra `.[cuda]` and a GPU; the same physics, not in the run id; allowed: `cpu`, `cuda`
   backend: cpu

@@ -65,7 +65,7 @@ def register(subparsers) -> None:
     p.add_argument("--resolution", type=_integer, help="SPH resolution N = fill depth / particle spacing (default 40)")
     p.add_argument("--backend", choices=("cpu", "cuda"),
                    help="where the SPH solver runs (default: the numerics' backend, cpu): cuda needs the extra "
-                        ".[cuda] and a GPU; the same physics and run id (docs/solver.md 14)")
+                        ".[cuda] and a GPU; the same physics and run id (docs/solver.md 15)")
     p.add_argument("--numerics", type=Path, metavar="FILE.yaml", help="model settings: sections sph:, modal:, linear:")
     p.add_argument("--from", dest="from_run", type=Path, metavar="RUN.nc",
                    help="rerun the configuration recorded in a run file (other options override it)")

@@ -98,7 +98,7 @@ WALL_CROSSINGS = {
 BACKENDS = {
     "cpu": "numba on the CPU cores (parallel sweeps, --threads)",
     "cuda": "numba-cuda on one NVIDIA GPU, the state kept on the device (needs the optional extra .[cuda] and a "
-            "CUDA driver; docs/solver.md 14)",
+            "CUDA driver; docs/solver.md 15)",
 }
 """Where the solver runs. The same equations and settings on either: the backend is left out of the
 run's fingerprint (``FINGERPRINT_EXCLUDED``), so a campaign can mix CPU and GPU jobs and a checkpoint

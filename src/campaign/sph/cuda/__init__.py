@@ -1,4 +1,4 @@
-"""The CUDA backend of the SPH solver (``sph: {backend: cuda}``; docs/solver.md 14).
+"""The CUDA backend of the SPH solver (``sph: {backend: cuda}``; docs/solver.md 15).
 
 Imported only when a Simulation asks for ``backend: cuda`` (``campaign.sph.solver`` imports it
 lazily), so a machine without numba-cuda imports the rest of the package. ``require()`` checks what

@@ -1,4 +1,4 @@
-"""``DeviceRun``: the time loop of a Simulation with ``backend: cuda`` (docs/solver.md 14).
+"""``DeviceRun``: the time loop of a Simulation with ``backend: cuda`` (docs/solver.md 15).
 
 The particles, their masses, lattice ids, the neighbour lists, the ghost set, the stage buffers and
 what the integrator carries (Verlet's end-of-step rates) live on the device for the whole run. Per
@@ -52,6 +52,11 @@ SIMULATOR_THREADS = 1
 a grid stride): the simulator pays per thread, the device wants one thread per item."""
 
 
+def _buffers(n: int, names) -> SimpleNamespace:
+    """Device arrays of ``n`` items by name (float64; int64 for the surface flags)."""
+    return SimpleNamespace(**{f: cuda.device_array(n, np.int64 if f == "surface" else np.float64) for f in names})
+
+
 def _scan_threads(buckets: int) -> int:
     """Threads of the prefix sum: a power of two up to SCAN_THREADS, about 8 buckets each."""
     t = 1
@@ -102,10 +107,10 @@ class DeviceRun:
         from campaign.sph.cuda import require
 
         self.device = require()
+        # Under the simulator, which pays per launched thread, the host reads the rebuild flag and
+        # skips the build kernels when it is 0, and every launch has one thread; on a GPU they are
+        # launched and return at once (no round trip). The kernels that run are the same.
         self.gate_on_host = bool(cuda.config.ENABLE_CUDASIM)
-        """Under the simulator, whose cost is per launched thread, the host reads the rebuild flag and
-        skips the build kernels when it is 0 (on a GPU they are launched and return at once: no round
-        trip). The kernels that run are the same either way."""
         m = sim.model
         s = sim.settings
         n = sim.n_fluid
@@ -113,7 +118,6 @@ class DeviceRun:
         self.cap = 4 * n  # fluid + at most three ghosts each
         self.prm = cuda.to_device(m.prm)
         self.sw = cuda.to_device(m.sw)
-        self.sw_host = m.sw.copy()
         self.law = int(m.sw[S_SHIFT])
         self.vicinity = self.law != 0 and int(m.sw[S_FSP]) != 0 and int(m.sw[S_VP]) != 0
         self.mass_flux = bool(m.sw[S_MF])
@@ -130,22 +134,20 @@ class DeviceRun:
         self.build_from_host = False
         self.check_pending = False
         self.stale = False
-        z = lambda size, dtype=np.float64: cuda.device_array(size, dtype)  # noqa: E731
-        state = lambda: SimpleNamespace(**{f: z(n) for f in ("x", "y", "u", "v", "rho")})  # noqa: E731
-        rates = lambda: SimpleNamespace(**{f: (z(n, np.int64) if f == "surface" else z(n)) for f in RATE_FIELDS})  # noqa: E731
-        self.S, self.T, self.N = state(), state(), state()
-        self.mass = z(n)
+        z = cuda.device_array
+        self.S, self.T, self.N = (_buffers(n, ("x", "y", "u", "v", "rho")) for _ in range(3))
+        self.mass = z(n, np.float64)
         self.ids = z(n, np.int64)
-        self.K = rates()
-        self.L = rates() if self.verlet else None
-        self.A = SimpleNamespace(**{f: z(n) for f in ("dx", "dy", "du", "dv", "drho", "dm")})
-        self.mrate = z(n)
-        self.scratch = z(n)
+        self.K = _buffers(n, RATE_FIELDS)
+        self.L = _buffers(n, RATE_FIELDS) if self.verlet else None
+        self.A = _buffers(n, ("dx", "dy", "du", "dv", "drho", "dm"))
+        self.mrate = z(n, np.float64)
+        self.scratch = z(n, np.float64)
         self.iscratch = z(n, np.int64)
         cap = self.cap
-        self.E = SimpleNamespace(**{f: z(cap) for f in ("X", "Y", "U", "V", "UN", "VN", "RHO", "P", "VOL", "GRX",
-                                                          "GRY", "NUT", "NUD", "DUX", "DUY")})
-        self.NX, self.NY = z(n), z(n)
+        self.E = _buffers(cap, ("X", "Y", "U", "V", "UN", "VN", "RHO", "P", "VOL", "GRX", "GRY", "NUT", "NUD", "DUX",
+                                "DUY"))
+        self.NX, self.NY = z(n, np.float64), z(n, np.float64)
         self.free = z(n, np.int8)
         self.gparent = z(3 * n, np.int64)
         self.gmx = z(3 * n, np.int8)
@@ -159,14 +161,14 @@ class DeviceRun:
         self.fill = z(ncells, np.int64)
         self.cnt = cuda.to_device(np.zeros(n, np.int32))
         self.nbr = z(self.width * n, np.int32)
-        self.xb, self.yb = z(n), z(n)
+        self.xb, self.yb = z(n, np.float64), z(n, np.float64)
         self.scounts = z(self.nstrips + 1, np.int64)
         self.sfill = z(self.nstrips, np.int64)
-        self.sprimary = z(n)
+        self.sprimary = z(n, np.float64)
         self.ctrl = cuda.to_device(np.zeros(K.N_CTRL, np.int64))
         self.scalars = cuda.to_device(np.zeros(N_SCALARS))
         self.work = cuda.to_device(np.zeros(1))
-        self.partials = z((K.N_STATS, K.blocks(cap)))
+        self.partials = z((K.N_STATS, K.blocks(cap)), np.float64)
         self.lists = DeviceLists(self)
         sim._system.nlist = self.lists
         self.push(sim)
@@ -312,7 +314,7 @@ class DeviceRun:
     # ------------------------------------------------------------------ one evaluation
     def rates(self, sim, st, t: float, mode: int, out) -> None:
         """One right-hand-side evaluation at state ``st`` and time ``t`` (s) into the rate buffers ``out``."""
-        n, cap = self.n, self.cap
+        n = self.n
         E = self.E
         fx, fy = sim.force(t)
         m = sim.model
