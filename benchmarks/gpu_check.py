@@ -50,7 +50,8 @@ CASES = {
     "reference-switches": ("reference", {
         "density_diffusion": "molteni", "shifting": "sun2019_balanced", "mass_flux": True,
         "tensile_correction": True, "artificial_viscosity": 0.02, "vicinity_shifting": "tangential",
-        "les_wall_strain": "free_slip", "startup": "lab_rest", "neighbour_skin": 0.0, "sort_interval": 3,
+        "les_wall_strain": "free_slip", "les_wall_stress": "laminar", "startup": "lab_rest", "neighbour_skin": 0.0,
+        "sort_interval": 3,
     }),
     "fast-switches": ("fast", {
         "shifting": "sun2019_flow", "les": True, "van_driest": True, "density_diffusion": "none",
@@ -60,9 +61,10 @@ CASES = {
 }
 """Equivalence cases: (preset, overrides). Between them every switch of sweeps.evaluate takes
 each of its values (diffusion none/molteni/antuono/les, LES on/off with either wall strain, van
-Driest, the four shifting laws but none, the band and vicinity rules, the mass flux, the tensile
-switch, artificial viscosity), both integrators, both probe methods, a rebuild at every evaluation
-(skin 0) and re-sorting in the middle of the run."""
+Driest, either eddy stress at the walls, the four shifting laws but none, the band and vicinity
+rules, the mass flux, the tensile switch, artificial viscosity), both integrators, both probe
+methods, a rebuild at every evaluation (skin 0) and re-sorting in the middle of the run; the energy
+budget (sph.budget, on by default) is among the compared diagnostics."""
 
 
 def _scene():
@@ -98,8 +100,8 @@ def scales(sim) -> dict[str, float]:
 
 
 def compare(a, b) -> dict[str, float]:
-    """Largest differences of two runs' particles, probes and diagnostics over their scales
-    (counts must match exactly: their difference is reported as is)."""
+    """Largest differences of two runs' particles, probes and diagnostics over their scales (a
+    diagnostic's: its largest value; the energy budget's terms: the largest of them)."""
     pa, (ta, ea), da, sim = a
     pb, (tb, eb), db, _ = b
     sc = scales(sim)
@@ -107,6 +109,8 @@ def compare(a, b) -> dict[str, float]:
     out["eta"] = float(np.max(np.abs(ea - eb))) / sc["eta"] if ea.shape == eb.shape else math.inf
     out["time"] = float(np.max(np.abs(ta - tb))) if ta.shape == tb.shape else math.inf
     worst = 0.0
+    budget = [k for k in da if k.startswith("energy_")] + ["kinetic_energy", "frame_work"]
+    energy_scale = max(float(np.nanmax(np.abs(np.asarray(da[k], float)), initial=0.0)) for k in budget)
     for key in da:
         x, y = np.asarray(da[key], float), np.asarray(db[key], float)
         if x.shape != y.shape or not np.array_equal(np.isnan(x), np.isnan(y)):
@@ -114,7 +118,10 @@ def compare(a, b) -> dict[str, float]:
             continue
         ok = ~np.isnan(x)
         if ok.any():
-            worst = max(worst, float(np.max(np.abs(x[ok] - y[ok]) / np.maximum(np.abs(x[ok]), 1e-300))))
+            # a budget term is compared with the largest of them (the pressure term is round-off
+            # itself), any other diagnostic with its own largest value
+            scale = energy_scale if key.startswith("energy_") else float(np.max(np.abs(x[ok])))
+            worst = max(worst, float(np.max(np.abs(x[ok] - y[ok]))) / max(scale, 1e-300))
     out["diagnostics"] = worst
     return out
 

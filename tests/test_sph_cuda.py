@@ -102,6 +102,8 @@ RESTART = textwrap.dedent("""
             "state": max(float(np.max(np.abs(p[k] - q[k]))) for k in p),
             "eta": float(np.max(np.abs(whole.series()[1] - sim.series()[1]))),
             "builds": [int(whole.diagnostics()["neighbour_builds"][-1]), int(sim.diagnostics()["neighbour_builds"][-1])],
+            "budget": max(abs(float(whole.diagnostics()[k][-1] - sim.diagnostics()[k][-1]))
+                          for k in whole.diagnostics() if k.startswith("energy_")),
         }
     print(json.dumps(out))
 """)
@@ -117,8 +119,8 @@ def test_a_checkpoint_of_either_backend_resumes_on_the_other(tmp_path):
     for way in ("cpu->cuda", "cuda->cpu"):
         row = out[way]
         assert row["steps"] == 8 and row["time"] == 0.0, row
-        assert row["state"] == 0.0 and row["eta"] == 0.0, row  # Verlet's carried rates and the lists travel too
-        assert row["builds"][0] == row["builds"][1], row
+        assert row["state"] == 0.0 and row["eta"] == 0.0, row  # Verlet's carried rates, the lists, the budget travel
+        assert row["builds"][0] == row["builds"][1] and row["budget"] == 0.0, row
     assert out["cpu->cuda"]["device"] == "numba CUDA simulator" and out["cuda->cpu"]["device"] == "cpu"
 
 

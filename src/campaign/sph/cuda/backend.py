@@ -11,7 +11,9 @@ the diagnostics from it, so their formulas stay single; ``push`` copies a host s
 re-ordering, a clock restart) to the device.
 
 The step is the CPU's (``integrators.RK4``, ``integrators.Verlet``, ``Simulation.step``) in the same
-floating-point order; the time step is chosen by the Simulation's own ``_System.dt_from``.
+floating-point order; the time step is chosen by the Simulation's own ``_System.dt_from``. With the
+energy budget (``Simulation(energy_budget=True)``, sph.budget) sweep 2 writes every term's share and
+the stages' powers are reduced and integrated with the integrator's quadrature on the device.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from numba import cuda
 from campaign.errors import SolverDivergence
 from campaign.sph.cuda import kernels as K
 from campaign.sph.cuda import neighbours as NB
+from campaign.sph.budget import N_CONTINUITY_TERMS, N_MOMENTUM_TERMS, N_RAW
 from campaign.sph.rates import Rates
 from campaign.sph.sweeps import MODE_ALL, MODE_CONTINUITY, MODE_MOMENTUM, S_FSP, S_MF, S_SHIFT, S_VP
 from campaign.sph.terms.shifting import LAW_BALANCED, LAW_FLOW
@@ -39,12 +42,17 @@ clustered 2.5 times) stops the run with a message saying so."""
 
 RATE_FIELDS = ("dx", "dy", "du", "dv", "drho", "lam", "surface", "acc2", "numax", "nudmax", "dm")
 
+TERM_FIELDS = ("tu", "tv", "trho")
+"""The energy budget's term arrays of a Rates (rows: budget.M_* and budget.C_*, a column per particle)."""
+
 # slots of the device scalars: the step statistics, then reduction results
 SC_FLOW = K.N_STATS
 SC_DISP = SC_FLOW + 1
 SC_BALANCE = SC_DISP + 1  # three: sum m du_x, sum m du_y, free mass
 SC_WORK = SC_BALANCE + 3
-N_SCALARS = SC_WORK + 1
+SC_MASS_ENERGY = SC_WORK + 1
+SC_POWER = SC_MASS_ENERGY + 1  # N_RAW block sums of budget._raw_power
+N_SCALARS = SC_POWER + N_RAW
 
 
 SIMULATOR_THREADS = 1
@@ -55,6 +63,17 @@ a grid stride): the simulator pays per thread, the device wants one thread per i
 def _buffers(n: int, names) -> SimpleNamespace:
     """Device arrays of ``n`` items by name (float64; int64 for the surface flags)."""
     return SimpleNamespace(**{f: cuda.device_array(n, np.int64 if f == "surface" else np.float64) for f in names})
+
+
+def _rate_buffers(n: int, budget: bool) -> SimpleNamespace:
+    """The fields of a rates.Rates on the device; the budget's term arrays have a column per
+    particle with ``budget``, else one (unused: sweep2 writes them only with the budget)."""
+    out = _buffers(n, RATE_FIELDS)
+    columns = n if budget else 1
+    out.tu = cuda.device_array((N_MOMENTUM_TERMS, columns), np.float64)
+    out.tv = cuda.device_array((N_MOMENTUM_TERMS, columns), np.float64)
+    out.trho = cuda.device_array((N_CONTINUITY_TERMS, columns), np.float64)
+    return out
 
 
 def _scan_threads(buckets: int) -> int:
@@ -138,8 +157,14 @@ class DeviceRun:
         self.S, self.T, self.N = (_buffers(n, ("x", "y", "u", "v", "rho")) for _ in range(3))
         self.mass = z(n, np.float64)
         self.ids = z(n, np.int64)
-        self.K = _buffers(n, RATE_FIELDS)
-        self.L = _buffers(n, RATE_FIELDS) if self.verlet else None
+        self.budget_on = sim.energy_budget
+        self.last_budget = False  # whether Verlet's carried rates hold the budget's terms
+        self.K = _rate_buffers(n, self.budget_on)
+        self.L = _rate_buffers(n, self.budget_on) if self.verlet else None
+        self.budget = cuda.to_device(np.asarray(sim._budget, dtype=float))
+        self.budget_mf = cuda.to_device(np.array([sim._budget_mass_flux], dtype=float))
+        self.acc = z(N_RAW, np.float64)
+        self.drift = z(N_RAW, np.float64)
         self.A = _buffers(n, ("dx", "dy", "du", "dv", "drho", "dm"))
         self.mrate = z(n, np.float64)
         self.scratch = z(n, np.float64)
@@ -168,7 +193,7 @@ class DeviceRun:
         self.ctrl = cuda.to_device(np.zeros(K.N_CTRL, np.int64))
         self.scalars = cuda.to_device(np.zeros(N_SCALARS))
         self.work = cuda.to_device(np.zeros(1))
-        self.partials = z((K.N_STATS, K.blocks(cap)), np.float64)
+        self.partials = z((max(K.N_STATS, N_RAW), K.blocks(cap)), np.float64)
         self.lists = DeviceLists(self)
         sim._system.nlist = self.lists
         self.push(sim)
@@ -196,7 +221,13 @@ class DeviceRun:
                 for f in RATE_FIELDS:
                     dtype = np.int64 if f == "surface" else np.float64
                     getattr(self.L, f).copy_to_device(np.ascontiguousarray(getattr(last, f), dtype=dtype))
+                self.last_budget = self.budget_on and last.has_budget
+                if self.last_budget:
+                    for f in TERM_FIELDS:
+                        getattr(self.L, f).copy_to_device(np.ascontiguousarray(getattr(last, f), dtype=float))
         self.work.copy_to_device(np.array([sim._work]))
+        self.budget.copy_to_device(np.asarray(sim._budget, dtype=float))
+        self.budget_mf.copy_to_device(np.array([sim._budget_mass_flux], dtype=float))
         ctrl = self.ctrl.copy_to_host()
         ctrl[K.C_REFLECT] = sim._reflections
         self.ctrl.copy_to_device(ctrl)
@@ -226,8 +257,13 @@ class DeviceRun:
         sim.mass = self.mass.copy_to_host()
         sim._ids = self.ids.copy_to_host()
         sim._work = float(self.work.copy_to_host()[0])
+        sim._budget = self.budget.copy_to_host()
+        sim._budget_mass_flux = float(self.budget_mf.copy_to_host()[0])
         last = self.L if self.verlet else self.K
-        rates = Rates(**{f: getattr(last, f).copy_to_host() for f in RATE_FIELDS})
+        with_terms = self.budget_on and (self.last_budget or not self.verlet)
+        terms = {f: (getattr(last, f).copy_to_host() if with_terms else np.zeros((getattr(last, f).shape[0], 0)))
+                 for f in TERM_FIELDS}
+        rates = Rates(**{f: getattr(last, f).copy_to_host() for f in RATE_FIELDS}, **terms)
         if self.verlet and self.have_last:
             sim.integrator._last = rates
         sim._system.last_rates = rates if sim.evaluations else None
@@ -301,6 +337,8 @@ class DeviceRun:
         arrays = [getattr(self.S, f) for f in ("x", "y", "u", "v", "rho")] + [self.mass]
         if self.verlet and self.have_last:
             arrays += [getattr(self.L, f) for f in RATE_FIELDS if f != "surface"]
+            if self.last_budget:
+                arrays += [getattr(self.L, f)[k] for f in TERM_FIELDS for k in range(getattr(self.L, f).shape[0])]
         for a in arrays:
             K.gather[self._grid(n)](a, order, self.scratch)
             a.copy_to_device(self.scratch)
@@ -339,8 +377,24 @@ class DeviceRun:
                                      E.GRX, E.GRY, E.NUT, E.NUD, E.DUX, E.DUY)
         K.sweep2[self._grid(n)](E.X, E.Y, E.U, E.V, E.UN, E.VN, E.RHO, E.P, E.VOL, E.GRX, E.GRY, E.NUT, E.NUD, E.DUX,
                            E.DUY, self.cnt, self.nbr, fx, fy, self.prm, self.sw, mode, out.dx, out.dy, out.du,
-                           out.dv, out.drho, out.acc2, out.numax, out.nudmax, out.dm)
+                           out.dv, out.drho, out.acc2, out.numax, out.nudmax, out.dm, self.budget_on, out.tu,
+                           out.tv, out.trho)
         sim._system.evaluations += 1
+
+    def _power(self, sim, rates, u, v, rho, rho_b, t: float, weight: float, first: bool, acc, momentum: bool = True,
+               continuity: bool = True) -> None:
+        """acc = (0 if first else acc) + weight x the raw power vector (budget.raw_power) of ``rates``
+        paired with the velocities ``u, v`` and densities ``rho`` (or the mean of ``rho`` and
+        ``rho_b``) at time ``t`` (s): the integrator's quadrature of the energy budget on the device."""
+        n = self.n
+        m = sim.model
+        mean = rho_b is not None
+        K.reduce_power[self._grid(n)](rates.tu, rates.tv, rates.trho, self.mass, u, v, rho, rho_b if mean else rho,
+                                      mean, rates.dy, m.sound_speed * m.sound_speed, sim.settings.density, momentum,
+                                      continuity, self.partials)
+        K.finish[1, K.finish_threads(self._nb(n))](self.partials, N_RAW, self._nb(n), True, self.scalars, SC_POWER)
+        K.stage_power[1, 1](self.scalars, SC_POWER, sim.scene.gravity, sim.force(t)[0], momentum, continuity, weight,
+                            first, acc)
 
     # ------------------------------------------------------------------ checks
     def _stats(self, sim, rates) -> np.ndarray:
@@ -387,13 +441,21 @@ class DeviceRun:
         K.reduce_work[self._grid(n)](self.mass, self.S.u, self.N.u, self.partials)
         K.finish[1, K.finish_threads(self._nb(n))](self.partials, 1, self._nb(n), True, self.scalars, SC_WORK)
         K.add_work[1, 1](self.scalars, SC_WORK, dt * fx, self.work)
+        mrate = self.mrate if not self.verlet else self.K.dm
+        if self.mass_flux and self.budget_on:  # Simulation._mass_energy_rate of the new state, before the reflections
+            m = sim.model
+            K.reduce_mass_energy[self._grid(n)](mrate, self.N.u, self.N.v, self.N.y, self.N.rho, sim.scene.gravity,
+                                                m.sound_speed**2, sim.settings.density, self.partials)
+            K.finish[1, K.finish_threads(self._nb(n))](self.partials, 1, self._nb(n), True, self.scalars, SC_MASS_ENERGY)
+            K.add_mass_energy[1, 1](self.scalars, SC_MASS_ENERGY, dt, self.budget_mf)
         if self.mass_flux:
-            K.advance_mass[self._grid(n)](self.mass, self.mrate if not self.verlet else self.K.dm, dt)
+            K.advance_mass[self._grid(n)](self.mass, mrate, dt)
         if sim.settings.wall_crossing == "reflect":
             L = self.L if self.verlet else self.K
             m = sim.model
             K.reflect[self._grid(n)](self.N.x, self.N.y, self.N.u, self.N.v, m.length, m.height, REFLECT_DEPTH * m.dr,
-                                self.verlet, L.dx, L.dy, L.du, L.dv, self.ctrl)
+                                self.verlet, L.dx, L.dy, L.du, L.dv, self.verlet and self.last_budget, L.tu, L.tv,
+                                self.ctrl)
         self.S, self.N = self.N, self.S
         landed = dt == sim._system.cap
         sim.time = target if landed else sim.time + dt
@@ -422,12 +484,18 @@ class DeviceRun:
         self.rates(sim, S, t, MODE_ALL, Kb)
         dt = self._choose_dt(sim, Kb)
         g = self._grid(n)
+        if self.budget_on:  # integrators.RK4.step: each stage's power at its own state, RK4's weights
+            self._power(sim, Kb, S.u, S.v, S.rho, None, t, 1.0, True, self.acc)
         for stage, (c, weight, tc) in enumerate(((0.5, 1.0, 0.5), (0.5, 2.0, 0.5), (1.0, 2.0, 1.0))):
             K.rk4_accumulate[g](Kb.dx, Kb.dy, Kb.du, Kb.dv, Kb.drho, Kb.dm, weight, stage == 0,
                                 A.dx, A.dy, A.du, A.dv, A.drho, A.dm)
             K.axpy5[g](S.x, S.y, S.u, S.v, S.rho, Kb.dx, Kb.dy, Kb.du, Kb.dv, Kb.drho, c * dt,
                        T.x, T.y, T.u, T.v, T.rho)
             self.rates(sim, T, t + tc * dt, MODE_ALL, Kb)
+            if self.budget_on:
+                self._power(sim, Kb, T.u, T.v, T.rho, None, t + tc * dt, 2.0 if stage < 2 else 1.0, False, self.acc)
+        if self.budget_on:
+            K.add_budget[1, 1](self.budget, self.acc, dt / 6.0, self.drift, 0.0)
         K.rk4_finish[g](S.x, S.y, S.u, S.v, S.rho, Kb.dx, Kb.dy, Kb.du, Kb.dv, Kb.drho, Kb.dm, A.dx, A.dy, A.du,
                         A.dv, A.drho, A.dm, dt / 6.0, self.N.x, self.N.y, self.N.u, self.N.v, self.N.rho, self.mrate)
         return dt
@@ -439,13 +507,24 @@ class DeviceRun:
         if not self.have_last:
             self.rates(sim, S, t, MODE_ALL, L)
             self.have_last = True
+            self.last_budget = self.budget_on
         dt = self._choose_dt(sim, L)
         g = self._grid(n)
         K.verlet_kick[g](S.u, S.v, L.du, L.dv, 0.5 * dt, T.u, T.v)
+        budget = self.budget_on and self.last_budget  # integrators.Verlet.step: kicks at u_half, drift at the mean rho
+        if budget:
+            self._power(sim, L, T.u, T.v, S.rho, None, t, 1.0, True, self.acc, continuity=False)
         mid = SimpleNamespace(x=S.x, y=S.y, u=T.u, v=T.v, rho=S.rho)
         self.rates(sim, mid, t + 0.5 * dt, MODE_CONTINUITY, Kb)
         K.verlet_drift[g](S.x, S.y, S.rho, Kb.dx, Kb.dy, Kb.drho, dt, N.x, N.y, N.rho)
         end = SimpleNamespace(x=N.x, y=N.y, u=T.u, v=T.v, rho=N.rho)
         self.rates(sim, end, t + dt, MODE_MOMENTUM, L)
         K.verlet_kick[g](T.u, T.v, L.du, L.dv, 0.5 * dt, N.u, N.v)
+        if budget:
+            self._power(sim, L, T.u, T.v, N.rho, None, t + dt, 1.0, False, self.acc, continuity=False)
+            self._power(sim, Kb, T.u, T.v, S.rho, N.rho, t + 0.5 * dt, 1.0, True, self.drift, momentum=False)
+            K.add_budget[1, 1](self.budget, self.acc, dt, self.drift, 0.5)
+        elif self.budget_on:  # carried rates without the budget's terms (a checkpoint from before it): unknown
+            self.budget.copy_to_device(np.full(N_RAW, math.nan))
+        self.last_budget = self.budget_on
         return dt

@@ -30,12 +30,16 @@ import math
 
 from numba import cuda, float64
 
+from campaign.sph.budget import (C_DIFFUSION, C_DIVERGENCE, C_SHIFT_DIVERGENCE, C_SHIFT_FLUX, C_WALL_DIVERGENCE,
+                                  M_ARTIFICIAL, M_EDDY, M_LAMINAR, M_PRESSURE, M_SHIFTING, M_WALL_ARTIFICIAL,
+                                  M_WALL_EDDY, M_WALL_LAMINAR, M_WALL_PRESSURE, N_CONTINUITY_TERMS,
+                                  N_MOMENTUM_TERMS, N_RAW, R_FRAME, R_TRANSPORT)
 from campaign.sph.checks import particle_code
 from campaign.sph.freesurface import LAMBDA_INTERIOR, LAMBDA_SURFACE, inverse_2x2, min_eigenvalue_sym, scan_covers
 from campaign.sph.kernels import grad_factor, kernel_w_and_factor
 from campaign.sph.sweeps import (MODE_CONTINUITY, MODE_MOMENTUM, P_ALPHA, P_C0, P_CDELTA, P_CLIP, P_CS, P_CSH,
                                  P_DELTA, P_FILTER, P_H, P_HEIGHT, P_HS, P_LENGTH, P_NU, P_NUDCAP, P_R, P_RHO0,
-                                 P_RT, P_USCALE, P_VDA, P_WDR, S_DIFF, S_FSP, S_LES, S_LWS, S_MF, S_NT, S_QL,
+                                 P_RT, P_USCALE, P_VDA, P_WDR, S_DIFF, S_FSP, S_LES, S_LWS, S_LWX, S_MF, S_NT, S_QL,
                                  S_SHIFT, S_TIC, S_VD, S_VP, _wall_distance)
 from campaign.sph.terms.continuity import (diffusion_antuono_pair, diffusion_molteni_pair, harmonic_mean, mass_pair,
                                            ql_mass_pair)
@@ -104,7 +108,7 @@ def _store(sh, nq, tid, partials, slot):
 @cuda.jit
 def finish(partials, nq, nb, is_sum, out, offset):
     """out[offset + q] = the sum or maximum of the ``nb`` block results partials[q, :] (one block)."""
-    sh = cuda.shared.array((N_STATS, TPB), dtype=float64)
+    sh = cuda.shared.array((N_RAW, TPB), dtype=float64)
     tid = cuda.threadIdx.x
     for q in range(nq):
         acc = 0.0 if is_sum else -math.inf
@@ -269,13 +273,13 @@ def sweep1(X, Y, U, V, UN, VN, RHO, VOL, cnt, nbr, prm, sw, scalars, flow_slot,
     gradient, the two velocity gradients and the shifting sum; then L = M^-1, lambda, the normal,
     the scan test, |D|, nu_T, nu_delta and the shift with its clip and free-surface rule."""
     n = lam.size
+    h = prm[P_H]
+    r2max = prm[P_R] * prm[P_R]
+    diff = sw[S_DIFF]
+    les = sw[S_LES] != 0
+    shifting = sw[S_SHIFT] != 0
+    no_slip_strain = sw[S_LWS] == 0
     for i in range(cuda.grid(1), n, cuda.gridsize(1)):
-        h = prm[P_H]
-        r2max = prm[P_R] * prm[P_R]
-        diff = sw[S_DIFF]
-        les = sw[S_LES] != 0
-        shifting = sw[S_SHIFT] != 0
-        no_slip_strain = sw[S_LWS] == 0
         xi = X[i]
         yi = Y[i]
         mxx = 0.0
@@ -440,26 +444,29 @@ def ghost_fields(ctrl, gparent, gmx, gmy, n, fx, fy, c0, RHO, GRX, GRY, NUT, NUD
 
 @cuda.jit
 def sweep2(X, Y, U, V, UN, VN, RHO, P, VOL, GRX, GRY, NUT, NUD, DUX, DUY, cnt, nbr, fx, fy, prm, sw, mode,
-           out_x, out_y, out_u, out_v, out_rho, acc2, numax, nudmax, out_m):
+           out_x, out_y, out_u, out_v, out_rho, acc2, numax, nudmax, out_m, budget, tu, tv, trho):
     """Sweep 2 of sweeps.evaluate per fluid particle: continuity (+ quasi-Lagrangian flux, + density
-    diffusion), momentum (pressure, viscous, quasi-Lagrangian) plus the body force, the masses' rate
-    and the time-step data. Outputs outside ``mode`` are set to 0, as in a fresh rates.Rates."""
+    diffusion), momentum (pressure, viscous, quasi-Lagrangian; the eddy viscosity off the ghost pairs
+    with ``les_wall_stress: laminar``) plus the body force, the masses' rate and the time-step data;
+    with ``budget`` each term's share into the rows of ``tu, tv, trho`` (sph.budget, the split of
+    sweeps.evaluate). Outputs outside ``mode`` are set to 0, as in a fresh rates.Rates."""
     n = out_x.size
+    h = prm[P_H]
+    r2max = prm[P_R] * prm[P_R]
+    rho0 = prm[P_RHO0]
+    c0 = prm[P_C0]
+    nu = prm[P_NU]
+    diff = sw[S_DIFF]
+    ql = sw[S_QL] != 0
+    mu = rho0 * nu
+    kart = rho0 * prm[P_ALPHA] * h * c0
+    dhc = prm[P_DELTA] * h * c0
+    tic = sw[S_TIC] != 0
+    do_cont = mode != MODE_MOMENTUM
+    do_mom = mode != MODE_CONTINUITY
+    mass_flux = sw[S_MF] != 0
+    wall_eddy = sw[S_LWX] == 0  # sph.settings les_wall_stress: "ghost" (0) or "laminar" (1)
     for i in range(cuda.grid(1), n, cuda.gridsize(1)):
-        h = prm[P_H]
-        r2max = prm[P_R] * prm[P_R]
-        rho0 = prm[P_RHO0]
-        c0 = prm[P_C0]
-        nu = prm[P_NU]
-        diff = sw[S_DIFF]
-        ql = sw[S_QL] != 0
-        mu = rho0 * nu
-        kart = rho0 * prm[P_ALPHA] * h * c0
-        dhc = prm[P_DELTA] * h * c0
-        tic = sw[S_TIC] != 0
-        do_cont = mode != MODE_MOMENTUM
-        do_mom = mode != MODE_CONTINUITY
-        mass_flux = sw[S_MF] != 0
         xi = X[i]
         yi = Y[i]
         rhoi = RHO[i]
@@ -480,6 +487,19 @@ def sweep2(X, Y, U, V, UN, VN, RHO, P, VOL, GRX, GRY, NUT, NUD, DUX, DUY, cnt, n
         aqx = 0.0
         aqy = 0.0
         dmax = 0.0
+        # energy budget split (sweeps.evaluate): ghost pairs' pressure and viscous sums, viscous sums
+        # without their coefficient, the divergence of u and the quasi-Lagrangian flux
+        gpx = 0.0
+        gpy = 0.0
+        gvx = 0.0
+        gvy = 0.0
+        bfx = 0.0
+        bfy = 0.0
+        bgx = 0.0
+        bgy = 0.0
+        bdiv = 0.0
+        bwdiv = 0.0
+        bflux = 0.0
         for q in range(cnt[i]):
             j = nbr[q * n + i]
             dx = X[j] - xi
@@ -494,9 +514,17 @@ def sweep2(X, Y, U, V, UN, VN, RHO, P, VOL, GRX, GRY, NUT, NUD, DUX, DUY, cnt, n
             gy = -f * dy
             if do_cont:
                 cont += mass_pair(rhoi, U[j] + DUX[j] - uhi, V[j] + DUY[j] - vhi, gx, gy, vj)
+                if budget:
+                    div = mass_pair(rhoi, U[j] - ui, V[j] - vi, gx, gy, vj)
+                    if j >= n:
+                        bwdiv += div
+                    else:
+                        bdiv += div
                 if ql:
                     flux = ql_mass_pair(rhoi, RHO[j], duxi, duyi, DUX[j], DUY[j], gx, gy, vj)
                     cont += flux
+                    if budget:
+                        bflux += flux
                     if mass_flux:
                         qlm += flux
                 if diff == 1:
@@ -515,29 +543,75 @@ def sweep2(X, Y, U, V, UN, VN, RHO, P, VOL, GRX, GRY, NUT, NUD, DUX, DUY, cnt, n
                 fp = pressure_pair(pi_, P[j], tic) * vj
                 apx -= fp * gx
                 apy -= fp * gy
-                nut = 0.5 * (NUT[i] + NUT[j])
+                nut = 0.5 * (NUT[i] + NUT[j]) if wall_eddy or j < n else 0.0
                 if diff == 3:
                     dmax = max(dmax, harmonic_mean(NUD[i], NUD[j]))
                 kmu = VISCOUS_K * (mu + rho0 * nut) + kart
                 pv = viscous_pair(kmu, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
                 avx += pv * gx
                 avy += pv * gy
+                if budget:
+                    base = viscous_pair(1.0, UN[j] - ui, VN[j] - vi, dx, dy, r2) * vj
+                    if j >= n:
+                        gpx -= fp * gx
+                        gpy -= fp * gy
+                        gvx += pv * gx
+                        gvy += pv * gy
+                        bgx += base * gx
+                        bgy += base * gy
+                    else:
+                        bfx += base * gx
+                        bfy += base * gy
         if do_cont:
             out_x[i] = uhi
             out_y[i] = vhi
             out_rho[i] = cont + (dhc * dif if diff == 1 or diff == 2 else dif)
             out_m[i] = VOL[i] * qlm if mass_flux else 0.0
+            if budget:
+                diffusion = dhc * dif if diff == 1 or diff == 2 else dif
+                trho[C_DIVERGENCE, i] = bdiv
+                trho[C_WALL_DIVERGENCE, i] = bwdiv
+                trho[C_SHIFT_FLUX, i] = bflux
+                trho[C_DIFFUSION, i] = diffusion
+                trho[C_SHIFT_DIVERGENCE, i] = out_rho[i] - diffusion - bflux - bdiv - bwdiv
         else:
             out_x[i] = 0.0
             out_y[i] = 0.0
             out_rho[i] = 0.0
             out_m[i] = 0.0
+            if budget:
+                for k in range(N_CONTINUITY_TERMS):
+                    trho[k, i] = 0.0
         if do_mom:
             ax = (apx + avx + rho0 * aqx) / rhoi + fx
             ay = (apy + avy + rho0 * aqy) / rhoi + fy
             out_u[i] = ax
             out_v[i] = ay
             acc2[i] = ax * ax + ay * ay
+            if budget:
+                # the pair coefficient is K mu + kart (fixed) + K rho0 nu_T,ij (per pair): the fixed
+                # parts from the coefficient-free sums, the eddy part by difference (sweeps.evaluate)
+                inv = 1.0 / rhoi
+                klam = VISCOUS_K * mu * inv
+                kar = kart * inv
+                tu[M_PRESSURE, i] = (apx - gpx) * inv
+                tv[M_PRESSURE, i] = (apy - gpy) * inv
+                tu[M_WALL_PRESSURE, i] = gpx * inv
+                tv[M_WALL_PRESSURE, i] = gpy * inv
+                tu[M_LAMINAR, i] = klam * bfx
+                tv[M_LAMINAR, i] = klam * bfy
+                tu[M_WALL_LAMINAR, i] = klam * bgx
+                tv[M_WALL_LAMINAR, i] = klam * bgy
+                tu[M_ARTIFICIAL, i] = kar * bfx
+                tv[M_ARTIFICIAL, i] = kar * bfy
+                tu[M_WALL_ARTIFICIAL, i] = kar * bgx
+                tv[M_WALL_ARTIFICIAL, i] = kar * bgy
+                tu[M_WALL_EDDY, i] = gvx * inv - (klam + kar) * bgx
+                tv[M_WALL_EDDY, i] = gvy * inv - (klam + kar) * bgy
+                tu[M_EDDY, i] = (avx - gvx) * inv - (klam + kar) * bfx
+                tv[M_EDDY, i] = (avy - gvy) * inv - (klam + kar) * bfy
+                tu[M_SHIFTING, i] = rho0 * aqx * inv
+                tv[M_SHIFTING, i] = rho0 * aqy * inv
             nmax = nu + NUT[i]
             if kart / (VISCOUS_K * rho0) > nmax:
                 nmax = kart / (VISCOUS_K * rho0)
@@ -549,6 +623,10 @@ def sweep2(X, Y, U, V, UN, VN, RHO, P, VOL, GRX, GRY, NUT, NUD, DUX, DUY, cnt, n
             acc2[i] = 0.0
             numax[i] = 0.0
             nudmax[i] = 0.0
+            if budget:
+                for k in range(N_MOMENTUM_TERMS):
+                    tu[k, i] = 0.0
+                    tv[k, i] = 0.0
 
 
 # ------------------------------------------------------------------ integrator arithmetic
@@ -621,18 +699,25 @@ def verlet_drift(x, y, rho, kx, ky, krho, dt, ox, oy, orho):
 
 
 @cuda.jit
-def reflect(x, y, u, v, length, height, depth, carried, ldx, ldy, ldu, ldv, ctrl):
+def reflect(x, y, u, v, length, height, depth, carried, ldx, ldy, ldu, ldv, terms, tu, tv, ctrl):
     """walls.reflect_crossings on the device: mirror a particle at most ``depth`` beyond a wall back,
-    with its normal velocity and (``carried``: Verlet) the x or y components of its carried rates."""
+    with its normal velocity and (``carried``: Verlet) the x or y components of its carried rates,
+    their budget terms too with ``terms`` (rates.Rates.mirrored)."""
     for i in range(cuda.grid(1), x.size, cuda.gridsize(1)):
         x[i], u[i], flip_x = _mirror_back(x[i], u[i], length, depth)
         y[i], v[i], flip_y = _mirror_back(y[i], v[i], height, depth)
         if carried and flip_x:
             ldx[i] = -ldx[i]
             ldu[i] = -ldu[i]
+            if terms:
+                for k in range(tu.shape[0]):
+                    tu[k, i] = -tu[k, i]
         if carried and flip_y:
             ldy[i] = -ldy[i]
             ldv[i] = -ldv[i]
+            if terms:
+                for k in range(tv.shape[0]):
+                    tv[k, i] = -tv[k, i]
         if flip_x or flip_y:
             cuda.atomic.add(ctrl, C_REFLECT, 1)
 
@@ -657,3 +742,77 @@ def set_ctrl(ctrl, slot, value, from_slot):
     """ctrl[slot] = ctrl[from_slot] (from_slot >= 0) or ``value`` (one thread)."""
     if cuda.grid(1) == 0:
         ctrl[slot] = ctrl[from_slot] if from_slot >= 0 else value
+
+
+# ------------------------------------------------------------------ energy budget (sph.budget)
+@cuda.jit
+def reduce_power(tu, tv, trho, mass, u, v, rho_a, rho_b, mean, dy, p_coef, rho0, momentum, continuity, partials):
+    """Block sums of budget._raw_power's per-particle products: m u.a_k per momentum row (with
+    ``momentum``), m p/rho^2 drho_k per continuity row and m (dy - v) (with ``continuity``), m u
+    (the frame's, with ``momentum``); rho is rho_a, or (rho_a + rho_b)/2 with ``mean`` (Verlet's drift)."""
+    sh = cuda.shared.array((N_RAW, TPB), dtype=float64)
+    tid = cuda.threadIdx.x
+    for q in range(N_RAW):
+        sh[q, tid] = 0.0
+    for i in range(cuda.grid(1), mass.size, cuda.gridsize(1)):
+        mi = mass[i]
+        if momentum:
+            mu_ = mi * u[i]
+            mv_ = mi * v[i]
+            for k in range(N_MOMENTUM_TERMS):
+                sh[k, tid] += mu_ * tu[k, i] + mv_ * tv[k, i]
+            sh[R_FRAME, tid] += mu_
+        if continuity:
+            rho = 0.5 * (rho_a[i] + rho_b[i]) if mean else rho_a[i]
+            w = mi * p_coef * (rho - rho0) / (rho * rho)
+            for k in range(N_CONTINUITY_TERMS):
+                sh[N_MOMENTUM_TERMS + k, tid] += w * trho[k, i]
+            sh[R_TRANSPORT, tid] += mi * (dy[i] - v[i])
+    _block_reduce(sh, N_RAW, tid, True)
+    _store(sh, N_RAW, tid, partials, cuda.blockIdx.x)
+
+
+@cuda.jit
+def stage_power(sums, slot, gravity, fx, momentum, continuity, weight, first, acc):
+    """acc = (0 if ``first`` else acc) + weight p, p the raw power vector of one stage from the block
+    sums at sums[slot:] (budget._raw_power: the frame's times fx, the transport's times g)."""
+    if cuda.grid(1) != 0:
+        return
+    for k in range(N_RAW):
+        p = sums[slot + k]
+        if k == R_FRAME:
+            p = fx * p if momentum else 0.0
+        elif k == R_TRANSPORT:
+            p = gravity * p if continuity else 0.0
+        acc[k] = (0.0 if first else acc[k]) + weight * p
+
+
+@cuda.jit
+def add_budget(budget, acc, scale, drift, drift_scale):
+    """budget += scale acc (RK4: dt/6 times the weighted stages) or, with ``drift_scale`` > 0,
+    budget += scale (drift_scale acc + drift) (Verlet: dt (kicks/2 + drift)); NaN stays NaN."""
+    if cuda.grid(1) != 0:
+        return
+    for k in range(N_RAW):
+        energy = scale * (drift_scale * acc[k] + drift[k]) if drift_scale > 0.0 else scale * acc[k]
+        budget[k] = budget[k] + energy
+
+
+@cuda.jit
+def reduce_mass_energy(mrate, u, v, y, rho, gravity, c2, rho0, partials):
+    """Block sums of dm/dt (|u|^2/2 + g y + e(rho)): the mass flux's power (Simulation._mass_energy_rate)."""
+    sh = cuda.shared.array((1, TPB), dtype=float64)
+    tid = cuda.threadIdx.x
+    sh[0, tid] = 0.0
+    for i in range(cuda.grid(1), mrate.size, cuda.gridsize(1)):
+        e = c2 * (math.log(rho[i] / rho0) + rho0 / rho[i] - 1.0)
+        sh[0, tid] += mrate[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) + gravity * y[i] + e)
+    _block_reduce(sh, 1, tid, True)
+    _store(sh, 1, tid, partials, cuda.blockIdx.x)
+
+
+@cuda.jit
+def add_mass_energy(sums, slot, dt, out):
+    """out += dt sum (one thread)."""
+    if cuda.grid(1) == 0:
+        out[0] = out[0] + dt * sums[slot]
