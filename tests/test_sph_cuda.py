@@ -124,6 +124,45 @@ def test_a_checkpoint_of_either_backend_resumes_on_the_other(tmp_path):
     assert out["cpu->cuda"]["device"] == "numba CUDA simulator" and out["cuda->cpu"]["device"] == "cpu"
 
 
+FAILURES = textwrap.dedent("""
+    import json
+    from campaign.errors import SolverDivergence
+    from campaign.scene import Scene
+    from campaign.sph import SPHSettings, Simulation
+
+    scene = Scene.from_ratios(0.0, 1.0)
+    def fail(backend, case):
+        extra = {"floor": {"cfl_acoustic": 0.01, "min_dt_ratio": 0.5},
+                 "compressibility": {"sound_speed": 12.0, "compressibility_margin": 1.2}}.get(case, {})
+        settings = SPHSettings.preset("fast", resolution=6, backend=backend, **extra)
+        sim = Simulation(scene, settings, 0.05)
+        if case in ("density", "outside"):
+            state = sim.get_state()
+            if case == "density":
+                state["rho"][7] = 1500.0
+            else:
+                state["u"][3], state["x"][3] = -1.0e3, 1e-4
+            sim = Simulation.from_state(scene, settings, 0.05, state)
+        try:
+            sim.advance(0.05)
+        except SolverDivergence as exc:
+            return [exc.reason, exc.time, exc.step, exc.particle, len(sim.series()[0])]
+        return None
+    print(json.dumps({case: [fail("cpu", case), fail("cuda", case)]
+                      for case in ("density", "outside", "floor", "compressibility")}))
+""")
+
+
+def test_failures_are_reported_as_on_the_cpu(tmp_path):
+    script = tmp_path / "failures.py"
+    script.write_text(FAILURES)
+    done = _simulated([str(script)])
+    assert done.returncode == 0, done.stdout + done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    for case, (cpu, device) in out.items():
+        assert cpu is not None and device == cpu, (case, cpu, device)  # reason, time, step, particle, samples
+
+
 def test_backend_is_left_out_of_the_fingerprint_and_recorded_in_the_settings():
     options = {"model": "sph", "amplitude": 0.01, "period_ratio": 1.044, "resolution": 10}
     cpu = build_run_config(options)
