@@ -68,12 +68,14 @@ budget (sph.budget, on by default) is among the compared diagnostics."""
 
 
 def _scene():
+    """The seed scene: A/L = 0.01, T/T1 = 1.044 (the resonant one)."""
     from campaign.scene import Scene
 
     return Scene.from_ratios(0.01, 1.044)
 
 
 def _settings(preset: str, resolution: int, backend: str, **overrides):
+    """SPHSettings of ``preset`` at N = ``resolution`` on ``backend``."""
     from campaign.sph import SPHSettings
 
     return SPHSettings.preset(preset, resolution=resolution, backend=backend, **overrides)
@@ -127,6 +129,7 @@ def compare(a, b) -> dict[str, float]:
 
 
 def equivalence(resolution: int, steps: int, cases) -> list[dict]:
+    """One row per case: the CPU and the device run side by side, their differences (``compare``)."""
     rows = []
     for name in cases:
         preset, overrides = CASES[name]
@@ -142,6 +145,7 @@ def equivalence(resolution: int, steps: int, cases) -> list[dict]:
 
 
 def _throughput(backend: str, resolution: int, warmup: int, steps: int) -> dict:
+    """Particle-steps per second of the reference preset on ``backend`` after ``warmup`` steps."""
     from campaign.sph import Simulation
 
     scene = _scene()
@@ -167,6 +171,7 @@ def _drain(backend: str) -> None:
 
 
 def throughput(resolutions, warmup: int, device_steps: int, cpu_steps: int) -> list[dict]:
+    """One row per N: the device against every CPU core of this machine (numba threads)."""
     import numba
 
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
@@ -183,12 +188,14 @@ def throughput(resolutions, warmup: int, device_steps: int, cpu_steps: int) -> l
 
 
 def _save_state(path: Path, state: dict) -> None:
+    """Simulation.get_state() to .npz, atomically (a killed check leaves the previous one)."""
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, **{k: np.asarray(v) for k, v in state.items()})
     os.replace(tmp, path)
 
 
 def _load_state(path: Path) -> dict:
+    """The state _save_state wrote, scalars back as Python numbers."""
     with np.load(path) as data:
         return {k: (data[k].item() if data[k].ndim == 0 else data[k]) for k in data.files}
 
@@ -233,6 +240,7 @@ def resonant(resolution: int, periods: float, wall_budget: float, out: Path, res
 
 
 def _table(rows: list[dict], keys: list[str]) -> str:
+    """Rows as a plain text table (floats to 3 digits)."""
     def fmt(v):
         if isinstance(v, float):
             return f"{v:.3g}"
@@ -242,6 +250,7 @@ def _table(rows: list[dict], keys: list[str]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the parts, print and write the table and results; 1 when the equivalence fails."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=Path(os.environ.get("OUT") or "gpu-check-out"), help="output folder ($OUT)")
     p.add_argument("--parts", default="equivalence,throughput,resonant", help="comma-separated parts to run")

@@ -112,10 +112,12 @@ class DeviceLists:
 
     @property
     def n_ghosts(self) -> int:
+        """Ghosts of the last build copied back."""
         return int(self.parent.size)
 
     @property
     def n_candidates(self) -> int:
+        """Candidates (within R + skin) of the last build."""
         return int(self.candidates)
 
 
@@ -253,6 +255,7 @@ class DeviceRun:
             self._download(sim)
 
     def _download(self, sim) -> None:
+        """Copy the device state into the Simulation's host mirrors (no check: pull judges first)."""
         sim._state = tuple(getattr(self.S, f).copy_to_host() for f in ("x", "y", "u", "v", "rho"))
         sim.mass = self.mass.copy_to_host()
         sim._ids = self.ids.copy_to_host()
@@ -470,6 +473,8 @@ class DeviceRun:
         return dt
 
     def _choose_dt(self, sim, rates) -> float:
+        """The step (s): the statistics of S and ``rates`` read back, the step before judged, then
+        the CPU's _System.dt_from."""
         stats = self._stats(sim, rates)
         if self.check_pending:
             self._judge(sim, stats)
@@ -478,6 +483,8 @@ class DeviceRun:
                                    lambda: int(np.argmax(rates.acc2.copy_to_host())))
 
     def _rk4(self, sim) -> float:
+        """integrators.RK4.step on the device: k1 at S, the three stages through T, the sum into N;
+        returns dt (s)."""
         S, T, Kb, A = self.S, self.T, self.K, self.A
         n = self.n
         t = sim.time
@@ -501,6 +508,8 @@ class DeviceRun:
         return dt
 
     def _verlet(self, sim) -> float:
+        """integrators.Verlet.step on the device: kick into T, drift into N, the end evaluation into
+        the carried L, the last kick into N; returns dt (s)."""
         S, T, N, Kb, L = self.S, self.T, self.N, self.K, self.L
         n = self.n
         t = sim.time
