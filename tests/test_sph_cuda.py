@@ -9,8 +9,8 @@ for bit (measured: 0 for the particles and probes of every case, 1.6e-16 for the
 whose device sum runs in another order than numpy's dot).
 
 Times on the 2-core box with a warm numba cache: about 21 s (reference, 8 steps), 13 s (fast,
-12 steps), 21 s (the other switches, 6 steps each), 12 s (restarts across backends); the
-script's smoke run is slow-marked (about 50 s).
+12 steps), 24 s (the other switches, 6 steps each), 22 s (blocks of threads), 10 s (restarts
+across backends), 7 s (failures); the script's smoke run is slow-marked (about 50 s).
 """
 
 import json
@@ -63,6 +63,33 @@ def test_device_path_equals_the_cpu_path_with_the_other_switches(tmp_path):
         assert row["ok"], row
         for key in ("x", "y", "u", "v", "rho", "mass", "eta"):
             assert row[key] == 0.0, (key, row)
+
+
+BLOCKS = textwrap.dedent("""
+    import json, sys
+    sys.path.insert(0, "benchmarks")
+    from campaign.sph.cuda import backend
+    from gpu_check import CASES, _run, compare
+
+    # the device's launch shape (several blocks of several threads), not the simulator's one thread
+    backend.DeviceRun._grid = lambda self, n: (max(1, (n + 31) // 32), 32)
+    preset, overrides = CASES["reference-switches"]
+    print(json.dumps(compare(_run(preset, overrides, 6, 2, "cpu"), _run(preset, overrides, 6, 2, "cuda"))))
+""")
+
+
+def test_blocks_of_threads_give_the_cpu_result_too(tmp_path):
+    """Under the simulator every launch has one thread; here the kernels run in four blocks of 32
+    threads (barriers, shared memory, block results, atomics) with a rebuild at every evaluation,
+    the balanced law's sums and the mass flux: the particles are still the CPU's bit for bit, the
+    diagnostics within round-off (the block sums' order; measured 3.5e-16)."""
+    script = tmp_path / "blocks.py"
+    script.write_text(BLOCKS)
+    done = _simulated([str(script)])
+    assert done.returncode == 0, done.stdout + done.stderr
+    diff = json.loads(done.stdout.strip().splitlines()[-1])
+    assert all(diff[k] == 0.0 for k in ("x", "y", "u", "v", "rho", "mass", "eta", "time")), diff
+    assert diff["diagnostics"] <= 1e-12, diff
 
 
 RESTART = textwrap.dedent("""
