@@ -10,7 +10,8 @@ whose device sum runs in another order than numpy's dot).
 
 Times on the 2-core box with a warm numba cache: about 21 s (reference, 8 steps), 13 s (fast,
 12 steps), 24 s (the other switches, 6 steps each), 22 s (blocks of threads), 10 s (restarts
-across backends), 7 s (failures); the script's smoke run is slow-marked (about 50 s).
+across backends), 7 s (failures), 15 s (campaign run on both); the script's smoke run is
+slow-marked (about 50 s).
 """
 
 import json
@@ -188,6 +189,26 @@ def test_failures_are_reported_as_on_the_cpu(tmp_path):
     out = json.loads(done.stdout.strip().splitlines()[-1])
     for case, (cpu, device) in out.items():
         assert cpu is not None and device == cpu, (case, cpu, device)  # reason, time, step, particle, samples
+
+
+def test_campaign_run_on_the_device_writes_the_cpu_run_with_the_device_recorded(tmp_path):
+    import xarray as xr
+
+    numerics = tmp_path / "fast.yaml"
+    numerics.write_text(yaml.safe_dump({"sph": {"integrator": "verlet", "density_diffusion": "antuono", "les": False,
+                                                "van_driest": False}}))
+    files = {}
+    for backend in ("cpu", "cuda"):
+        files[backend] = tmp_path / f"{backend}.nc"
+        done = _simulated(["-m", "campaign", "run", "--model", "sph", "--amplitude", "0.01", "--period-ratio", "1.044",
+                           "--resolution", "6", "--periods", "0.05", "--numerics", str(numerics), "--backend", backend,
+                           "--quiet", "--out", str(files[backend])])
+        assert done.returncode == 0, done.stdout + done.stderr
+    with xr.open_dataset(files["cpu"]) as cpu, xr.open_dataset(files["cuda"]) as dev:
+        assert dev.attrs["device"] == "numba CUDA simulator" and cpu.attrs["device"] == "cpu"
+        assert dev.attrs["setting_backend"] == "cuda" and cpu.attrs["setting_backend"] == "cpu"
+        assert dev.attrs["fingerprint"] == cpu.attrs["fingerprint"] and dev.attrs["steps"] == cpu.attrs["steps"]
+        assert (dev["eta"].values == cpu["eta"].values).all()
 
 
 def test_backend_is_left_out_of_the_fingerprint_and_recorded_in_the_settings():
