@@ -83,14 +83,14 @@ def test_blocks_of_threads_give_the_cpu_result_too(tmp_path):
     """Under the simulator every launch has one thread; here the kernels run in four blocks of 32
     threads (barriers, shared memory, block results, atomics) with a rebuild at every evaluation,
     the balanced law's sums and the mass flux: the particles are still the CPU's bit for bit, the
-    diagnostics within round-off (the block sums' order; measured 3.5e-16)."""
+    probes and diagnostics within round-off (the block sums' order; measured below 1e-15)."""
     script = tmp_path / "blocks.py"
     script.write_text(BLOCKS)
     done = _simulated([str(script)])
     assert done.returncode == 0, done.stdout + done.stderr
     diff = json.loads(done.stdout.strip().splitlines()[-1])
-    assert all(diff[k] == 0.0 for k in ("x", "y", "u", "v", "rho", "mass", "eta", "time")), diff
-    assert diff["diagnostics"] <= 1e-12, diff
+    assert all(diff[k] == 0.0 for k in ("x", "y", "u", "v", "rho", "mass", "time")), diff
+    assert diff["eta"] <= 1e-12 and diff["diagnostics"] <= 1e-12, diff  # the probes' block sums
 
 
 RESTART = textwrap.dedent("""

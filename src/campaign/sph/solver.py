@@ -430,30 +430,42 @@ class Simulation:
         return surface_heights(self.scene.probe_positions, X, Y, VOL, m.h, self.settings.probe_threshold,
                                self.settings.probe_step * m.dr, 1e-6 * m.dr)
 
-    def _sample(self) -> None:
+    def _state_diagnostics(self) -> dict:
+        """The diagnostics of the particles now (DIAGNOSTICS: density, speed, energies, volume,
+        mass ratios, free-surface count; the CUDA backend reduces the same on the device)."""
         m = self.model
-        ys = self._probe_heights()
-        self._series_t.append(self.time)
-        self._series_eta.append((ys - m.fill_depth) / m.length)
         x, y, u, v, rho = self._state
         rho0 = self.settings.density
-        b = self._system.bound
         r = self._system.last_rates
-        nl = self._system.nlist
         mass_ratio = self.mass / self._initial_mass[self._ids]
-        values = {
-            "time": self.time, "dt": self._last_dt,
-            "dt_acoustic": b.acoustic if b else math.nan, "dt_force": b.force if b else math.nan,
-            "dt_viscous": b.viscous if b else math.nan, "dt_diffusion": b.diffusion if b else math.nan,
+        return {
             "max_density_deviation": float(np.max(np.abs(rho / rho0 - 1.0))),
             "max_speed": float(np.sqrt(np.max(u * u + v * v))),
             "kinetic_energy": float(0.5 * np.sum(self.mass * (u * u + v * v))),
             "potential_energy": float(self.scene.gravity * np.sum(self.mass * y)),
             "compressible_energy": float(m.sound_speed**2 * np.sum(self.mass * (np.log(rho / rho0) + rho0 / rho - 1.0))),
-            "frame_work": self._work,
             "volume": float(np.sum(self.mass / rho)),
             "mass_ratio_min": float(np.min(mass_ratio)), "mass_ratio_max": float(np.max(mass_ratio)),
             "free_surface_particles": int(r.surface.sum()) if r is not None else -1,
+        }
+
+    def _sample(self) -> None:
+        m = self.model
+        if self._device is not None and self.settings.probe_method == "volume":
+            ys, state = self._device.sample(self)  # on the device: only the sample comes back
+        else:
+            ys = self._probe_heights()
+            state = self._state_diagnostics()
+        self._series_t.append(self.time)
+        self._series_eta.append((ys - m.fill_depth) / m.length)
+        b = self._system.bound
+        nl = self._system.nlist
+        values = {
+            "time": self.time, "dt": self._last_dt,
+            "dt_acoustic": b.acoustic if b else math.nan, "dt_force": b.force if b else math.nan,
+            "dt_viscous": b.viscous if b else math.nan, "dt_diffusion": b.diffusion if b else math.nan,
+            **state,
+            "frame_work": self._work,
             "ghost_particles": nl.n_ghosts,
             "neighbours_per_particle": nl.n_candidates / max(self.n_fluid, 1),
             "evaluations": self._system.evaluations, "neighbour_builds": nl.builds,

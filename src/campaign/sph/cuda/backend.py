@@ -5,10 +5,11 @@ what the integrator carries (Verlet's end-of-step rates) live on the device for 
 step the host launches kernels and reads back one small array: the maxima of the time-step bounds
 (max |u|^2, |a|^2, nu, nu_delta), the largest density and the first failing particle of the step
 before, and the device counters; the checks of the step before are judged from it (so a failure is
-reported with that step's time and number, as on the CPU). At each probe sample, checkpoint or
-failure the state is copied back (``pull``) and the Simulation's CPU code computes the probes and
-the diagnostics from it, so their formulas stay single; ``push`` copies a host state (a restart, a
-re-ordering, a clock restart) to the device.
+reported with that step's time and number, as on the CPU). At each probe sample the volume probes
+and the state's diagnostics are reduced on the device and only those numbers come back
+(``sample``); for the threshold probe, a checkpoint, a failure or ``particles()`` the state is
+copied back (``pull``) and the Simulation's CPU code reads it; ``push`` copies a host state (a
+restart, a re-ordering, a clock restart) to the device.
 
 The step is the CPU's (``integrators.RK4``, ``integrators.Verlet``, ``Simulation.step``) in the same
 floating-point order; the time step is chosen by the Simulation's own ``_System.dt_from``. With the
@@ -52,7 +53,9 @@ SC_BALANCE = SC_DISP + 1  # three: sum m du_x, sum m du_y, free mass
 SC_WORK = SC_BALANCE + 3
 SC_MASS_ENERGY = SC_WORK + 1
 SC_POWER = SC_MASS_ENERGY + 1  # N_RAW block sums of budget._raw_power
-N_SCALARS = SC_POWER + N_RAW
+SC_DIAG_MAX = SC_POWER + N_RAW  # the state's diagnostics (kernels.D_*)
+SC_DIAG_SUM = SC_DIAG_MAX + K.N_DIAG_MAX
+N_SCALARS = SC_DIAG_SUM + K.N_DIAG_SUM
 
 
 SIMULATOR_THREADS = 1
@@ -96,6 +99,7 @@ class DeviceLists:
         self.parent = np.empty(0, np.int64)
         self.mx = np.empty(0, np.int8)
         self.my = np.empty(0, np.int8)
+        self.ghosts = 0
         self.candidates = 0
 
     def update(self, x, y) -> None:
@@ -112,8 +116,8 @@ class DeviceLists:
 
     @property
     def n_ghosts(self) -> int:
-        """Ghosts of the last build copied back."""
-        return int(self.parent.size)
+        """Ghosts of the last build."""
+        return int(self.ghosts)
 
     @property
     def n_candidates(self) -> int:
@@ -195,7 +199,10 @@ class DeviceRun:
         self.ctrl = cuda.to_device(np.zeros(K.N_CTRL, np.int64))
         self.scalars = cuda.to_device(np.zeros(N_SCALARS))
         self.work = cuda.to_device(np.zeros(1))
+        self.levels = cuda.device_array(len(sim.scene.probe_positions), np.float64)
         self.partials = z((max(K.N_STATS, N_RAW), K.blocks(cap)), np.float64)
+        self.mass0 = cuda.to_device(np.ascontiguousarray(sim._initial_mass, dtype=float))
+        self.probe_x = [float(px) for px in sim.scene.probe_positions]
         self.lists = DeviceLists(self)
         sim._system.nlist = self.lists
         self.push(sim)
@@ -287,6 +294,12 @@ class DeviceRun:
             nl.my = self.gmy[:ng].copy_to_host()[order] if ng else np.empty(0, np.int8)
             nl.x_built = self.xb.copy_to_host()
             nl.y_built = self.yb.copy_to_host()
+        self._counters(ctrl)
+
+    def _counters(self, ctrl: np.ndarray) -> None:
+        """The host's copies of the device counters ``ctrl`` (ghosts, builds, candidates)."""
+        nl = self.lists
+        nl.ghosts = int(ctrl[K.C_NG]) if self.built else 0
         nl.builds = int(ctrl[K.C_BUILDS])
         nl.candidates = int(ctrl[K.C_NCAND])
 
@@ -398,6 +411,54 @@ class DeviceRun:
         K.finish[1, K.finish_threads(self._nb(n))](self.partials, N_RAW, self._nb(n), True, self.scalars, SC_POWER)
         K.stage_power[1, 1](self.scalars, SC_POWER, sim.scene.gravity, sim.force(t)[0], momentum, continuity, weight,
                             first, acc)
+
+    # ------------------------------------------------------------------ probe samples
+    def sample(self, sim) -> tuple[np.ndarray, dict]:
+        """Simulation._sample on the device, for the volume probes: the lists updated as
+        NeighbourLists.update would, the extended fields of now, each probe's column level
+        (probes.column_heights) and the state's diagnostics reduced on the device; one small array
+        comes back with the counters, the frame work and the energy budget. Returns (probe heights
+        (m), the state's diagnostics: the keys of Simulation._state_diagnostics)."""
+        n = self.n
+        m = sim.model
+        st = self.S
+        E = self.E
+        self.update_lists(st)
+        fx, fy = sim.force(sim.time)
+        K.fill_extended[self._grid(n)](st.x, st.y, st.u, st.v, st.rho, self.mass, self.ctrl, self.gparent, self.gmx,
+                                       self.gmy, m.length, m.height, fx, fy, m.sound_speed, sim.settings.density,
+                                       E.X, E.Y, E.U, E.V, E.UN, E.VN, E.RHO, E.P, E.VOL)
+        nb = self._nb(n)
+        threads = K.finish_threads(nb)
+        for k, px in enumerate(self.probe_x):
+            K.reduce_column[self._grid(n)](E.X, E.VOL, n, self.ctrl, self.gmx, self.gmy, px, m.h, self.partials)
+            K.finish[1, threads](self.partials, 1, nb, True, self.levels, k)
+        rho0 = sim.settings.density
+        last = self.L if self.verlet and self.have_last else self.K
+        K.reduce_state_max[self._grid(n)](st.u, st.v, st.rho, self.mass, self.ids, self.mass0, rho0, self.partials)
+        K.finish[1, threads](self.partials, K.N_DIAG_MAX, nb, False, self.scalars, SC_DIAG_MAX)
+        K.reduce_state_sum[self._grid(n)](st.u, st.v, st.y, st.rho, self.mass, last.surface, rho0, self.partials)
+        K.finish[1, threads](self.partials, K.N_DIAG_SUM, nb, True, self.scalars, SC_DIAG_SUM)
+        ys = self.levels.copy_to_host()
+        sc = self.scalars.copy_to_host()
+        self.ctrl_host = self.ctrl.copy_to_host()
+        self._counters(self.ctrl_host)
+        sim._work = float(self.work.copy_to_host()[0])
+        sim._budget = self.budget.copy_to_host()
+        sim._budget_mass_flux = float(self.budget_mf.copy_to_host()[0])
+        sim._reflections = int(self.ctrl_host[K.C_REFLECT])
+        mx, sm = sc[SC_DIAG_MAX:SC_DIAG_MAX + K.N_DIAG_MAX], sc[SC_DIAG_SUM:SC_DIAG_SUM + K.N_DIAG_SUM]
+        values = {
+            "max_density_deviation": float(mx[K.D_DEVIATION]),
+            "max_speed": float(np.sqrt(mx[K.D_SPEED2])),
+            "kinetic_energy": float(0.5 * sm[K.D_KINETIC]),
+            "potential_energy": float(sim.scene.gravity * sm[K.D_POTENTIAL]),
+            "compressible_energy": float(m.sound_speed**2 * sm[K.D_COMPRESSIBLE]),
+            "volume": float(sm[K.D_VOLUME]),
+            "mass_ratio_min": float(-mx[K.D_NEG_RATIO]), "mass_ratio_max": float(mx[K.D_RATIO]),
+            "free_surface_particles": int(sm[K.D_SURFACE]) if sim.evaluations else -1,
+        }
+        return ys, values
 
     # ------------------------------------------------------------------ checks
     def _stats(self, sim, rates) -> np.ndarray:

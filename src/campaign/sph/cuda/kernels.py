@@ -36,7 +36,7 @@ from campaign.sph.budget import (C_DIFFUSION, C_DIVERGENCE, C_SHIFT_DIVERGENCE, 
                                   N_MOMENTUM_TERMS, N_RAW, R_FRAME, R_TRANSPORT)
 from campaign.sph.checks import particle_code
 from campaign.sph.freesurface import LAMBDA_INTERIOR, LAMBDA_SURFACE, inverse_2x2, min_eigenvalue_sym, scan_covers
-from campaign.sph.kernels import grad_factor, kernel_w_and_factor
+from campaign.sph.kernels import LINE_KERNEL_TABLE, grad_factor, kernel_w_and_factor, line_kernel
 from campaign.sph.sweeps import (MODE_CONTINUITY, MODE_MOMENTUM, P_ALPHA, P_C0, P_CDELTA, P_CLIP, P_CS, P_CSH,
                                  P_DELTA, P_FILTER, P_H, P_HEIGHT, P_HS, P_LENGTH, P_NU, P_NUDCAP, P_R, P_RHO0,
                                  P_RT, P_USCALE, P_VDA, P_WDR, S_DIFF, S_FSP, S_LES, S_LWS, S_LWX, S_MF, S_NT, S_QL,
@@ -816,3 +816,63 @@ def add_mass_energy(sums, slot, dt, out):
     """out += dt sum (one thread)."""
     if cuda.grid(1) == 0:
         out[0] = out[0] + dt * sums[slot]
+
+
+# ------------------------------------------------------------------ probe samples (solver.Simulation._sample)
+@cuda.jit
+def reduce_column(X, VOL, n, ctrl, gmx, gmy, px, h, partials):
+    """Block sums of V_j w1(x_p - x_j) over the fluid and the side-wall ghosts (probes.column_heights;
+    kernels.line_kernel with its table, a global: constant memory on the device): the column-volume
+    level at the probe x ``px`` (m)."""
+    sh = cuda.shared.array((1, TPB), dtype=float64)
+    tid = cuda.threadIdx.x
+    sh[0, tid] = 0.0
+    for k in range(cuda.grid(1), n + ctrl[C_NG], cuda.gridsize(1)):
+        if k < n or (gmx[k - n] != 0 and gmy[k - n] == 0):
+            sh[0, tid] += line_kernel(X[k] - px, h, LINE_KERNEL_TABLE) * VOL[k]
+    _block_reduce(sh, 1, tid, True)
+    _store(sh, 1, tid, partials, cuda.blockIdx.x)
+
+
+# the state's diagnostics: maxima, then sums
+D_DEVIATION, D_SPEED2, D_RATIO, D_NEG_RATIO = 0, 1, 2, 3
+D_KINETIC, D_POTENTIAL, D_COMPRESSIBLE, D_VOLUME, D_SURFACE = 0, 1, 2, 3, 4
+N_DIAG_MAX, N_DIAG_SUM = 4, 5
+
+
+@cuda.jit
+def reduce_state_max(u, v, rho, mass, ids, mass0, rho0, partials):
+    """Block maxima of |rho/rho0 - 1|, |u|^2 and m/m0 and -m/m0 (m0: the particle's initial mass,
+    by lattice id): the diagnostics max_density_deviation, max_speed, mass_ratio_max, mass_ratio_min."""
+    sh = cuda.shared.array((N_DIAG_MAX, TPB), dtype=float64)
+    tid = cuda.threadIdx.x
+    for q in range(N_DIAG_MAX):
+        sh[q, tid] = -math.inf
+    for i in range(cuda.grid(1), u.size, cuda.gridsize(1)):
+        ratio = mass[i] / mass0[ids[i]]
+        sh[D_DEVIATION, tid] = max(sh[D_DEVIATION, tid], abs(rho[i] / rho0 - 1.0))
+        sh[D_SPEED2, tid] = max(sh[D_SPEED2, tid], u[i] * u[i] + v[i] * v[i])
+        sh[D_RATIO, tid] = max(sh[D_RATIO, tid], ratio)
+        sh[D_NEG_RATIO, tid] = max(sh[D_NEG_RATIO, tid], -ratio)
+    _block_reduce(sh, N_DIAG_MAX, tid, False)
+    _store(sh, N_DIAG_MAX, tid, partials, cuda.blockIdx.x)
+
+
+@cuda.jit
+def reduce_state_sum(u, v, y, rho, mass, surface, rho0, partials):
+    """Block sums of m |u|^2, m y, m (ln(rho/rho0) + rho0/rho - 1), m/rho and the surface flags: the
+    diagnostics kinetic, potential and compressible energy (before their factors 1/2, g, c0^2),
+    volume and free_surface_particles."""
+    sh = cuda.shared.array((N_DIAG_SUM, TPB), dtype=float64)
+    tid = cuda.threadIdx.x
+    for q in range(N_DIAG_SUM):
+        sh[q, tid] = 0.0
+    for i in range(cuda.grid(1), u.size, cuda.gridsize(1)):
+        m = mass[i]
+        sh[D_KINETIC, tid] += m * (u[i] * u[i] + v[i] * v[i])
+        sh[D_POTENTIAL, tid] += m * y[i]
+        sh[D_COMPRESSIBLE, tid] += m * (math.log(rho[i] / rho0) + rho0 / rho[i] - 1.0)
+        sh[D_VOLUME, tid] += m / rho[i]
+        sh[D_SURFACE, tid] += float(surface[i])
+    _block_reduce(sh, N_DIAG_SUM, tid, True)
+    _store(sh, N_DIAG_SUM, tid, partials, cuda.blockIdx.x)
