@@ -129,6 +129,10 @@ class Simulation:
     (steady lateral acceleration checks); ``initial_elevation(x)`` (m) perturbs the initial still
     surface (standing-wave checks); ``energy_budget`` (default True) records the term-resolved
     energy budget (sph.budget; benchmarks/energy_budget.py measures its cost).
+
+    With ``settings.backend == "cuda"`` the particles live on the GPU (sph.cuda.backend.DeviceRun:
+    ``step`` runs there, the host arrays are refreshed only when read, docs/solver.md 15) and
+    ``device`` is the GPU's name ("cpu" otherwise); the public methods behave the same.
     """
 
     def __init__(self, scene: Scene, settings: SPHSettings, output_interval: float, *,
