@@ -9,7 +9,8 @@ Parts (``--parts``, all by default):
   scale (``SCALES``), against ``TOLERANCE``. The exit status is 1 when a case exceeds it.
 - ``throughput``: particle-steps per second of the reference preset at each N of
   ``--resolutions`` on the device and on the CPU cores of the same machine (numba, every core),
-  after warm-up steps (compilation and the first build excluded), and their ratio.
+  after warm-up steps (compilation and the first build excluded), and their ratio; the device also
+  with the build kernels gated on the host (``_throughput``), to choose between the two.
 - ``resonant``: the seed scene A/L = 0.01, T/T1 = 1.044, reference preset, on the device: N = 80
   for 16 periods, then N = 160 for what is left of ``--budget`` (wall seconds of the whole check),
   each checkpointed to ``resonant_n<N>_state.npz`` and continued from it by ``--resume``. Per run: the
@@ -144,12 +145,17 @@ def equivalence(resolution: int, steps: int, cases) -> list[dict]:
     return rows
 
 
-def _throughput(backend: str, resolution: int, warmup: int, steps: int) -> dict:
-    """Particle-steps per second of the reference preset on ``backend`` after ``warmup`` steps."""
+def _throughput(backend: str, resolution: int, warmup: int, steps: int, gate_on_host: bool = False) -> dict:
+    """Particle-steps per second of the reference preset on ``backend`` after ``warmup`` steps;
+    ``gate_on_host``: the host reads the device's rebuild flag at every evaluation and launches the
+    build kernels only when it is set (a round trip per evaluation against eight launches that
+    return at once: which is faster depends on the launch overhead)."""
     from campaign.sph import Simulation
 
     scene = _scene()
     sim = Simulation(scene, _settings("reference", resolution, backend), scene.sway.period / 100.0)
+    if sim._device is not None:
+        sim._device.gate_on_host = gate_on_host
     for _ in range(warmup):
         sim.step()
     _drain(backend)
@@ -178,9 +184,11 @@ def throughput(resolutions, warmup: int, device_steps: int, cpu_steps: int) -> l
     rows = []
     for n in resolutions:
         dev = _throughput("cuda", n, warmup, device_steps)
+        gated = _throughput("cuda", n, warmup, device_steps, gate_on_host=True)
         cpu = _throughput("cpu", n, warmup, cpu_steps)
         rows.append({"resolution": n, "particles": dev["particles"], "device": dev["device"],
                      "device_particle_steps_per_s": dev["particle_steps_per_s"],
+                     "device_gated_particle_steps_per_s": gated["particle_steps_per_s"],
                      "cpu_particle_steps_per_s": cpu["particle_steps_per_s"], "cpu_threads": numba.get_num_threads(),
                      "ratio": dev["particle_steps_per_s"] / cpu["particle_steps_per_s"],
                      "device_wall": dev["wall"], "cpu_wall": cpu["wall"]})
@@ -303,8 +311,8 @@ def main(argv: list[str] | None = None) -> int:
         rows = throughput(resolutions, warmup, dsteps, csteps)
         report["throughput"] = rows
         text.append("throughput, reference preset (particle-steps/s)\n" + _table(
-            rows, ["resolution", "particles", "device_particle_steps_per_s", "cpu_particle_steps_per_s", "cpu_threads",
-                   "ratio"]))
+            rows, ["resolution", "particles", "device_particle_steps_per_s", "device_gated_particle_steps_per_s",
+                   "cpu_particle_steps_per_s", "cpu_threads", "ratio"]))
         print(text[-1], flush=True)
     if "resonant" in parts:
         rows = []

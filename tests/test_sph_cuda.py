@@ -9,7 +9,7 @@ for bit (measured: 0 for the particles and probes of every case, 1.6e-16 for the
 whose device sum runs in another order than numpy's dot).
 
 Times on the 2-core box with a warm numba cache: about 21 s (reference, 8 steps), 13 s (fast,
-12 steps), 24 s (the other switches, 6 steps each), 22 s (blocks of threads), 10 s (restarts
+12 steps), 24 s (the other switches, 6 steps each), 37 s (blocks of threads), 10 s (restarts
 across backends), 7 s (failures), 15 s (campaign run on both); the script's smoke run is
 slow-marked (about 50 s).
 """
@@ -72,25 +72,37 @@ BLOCKS = textwrap.dedent("""
     from campaign.sph.cuda import backend
     from gpu_check import CASES, _run, compare
 
-    # the device's launch shape (several blocks of several threads), not the simulator's one thread
+    # the device's launch shape (several blocks of several threads), not the simulator's one thread,
+    # and the device's build kernels launched at every evaluation (they return when not flagged)
     backend.DeviceRun._grid = lambda self, n: (max(1, (n + 31) // 32), 32)
-    preset, overrides = CASES["reference-switches"]
-    print(json.dumps(compare(_run(preset, overrides, 6, 2, "cpu"), _run(preset, overrides, 6, 2, "cuda"))))
+    init = backend.DeviceRun.__init__
+    def as_on_a_device(self, sim):
+        init(self, sim)
+        self.gate_on_host = False
+    backend.DeviceRun.__init__ = as_on_a_device
+    out = {}
+    for case, steps in (("fast", 3), ("reference-switches", 2)):
+        preset, overrides = CASES[case]
+        out[case] = compare(_run(preset, overrides, 6, steps, "cpu"), _run(preset, overrides, 6, steps, "cuda"))
+    print(json.dumps(out))
 """)
 
 
 def test_blocks_of_threads_give_the_cpu_result_too(tmp_path):
-    """Under the simulator every launch has one thread; here the kernels run in four blocks of 32
-    threads (barriers, shared memory, block results, atomics) with a rebuild at every evaluation,
-    the balanced law's sums and the mass flux: the particles are still the CPU's bit for bit, the
-    probes and diagnostics within round-off (the block sums' order; measured below 1e-15)."""
+    """Under the simulator every launch has one thread and the host skips the build kernels that
+    have nothing to do. Here, as on a device, the kernels run in four blocks of 32 threads
+    (barriers, shared memory, block results, atomics) and every build kernel is launched: they
+    return at once between the Verlet-list rebuilds of the fast preset and rebuild at every
+    evaluation (skin 0) in the switch case, with the balanced law's sums and the mass flux. The
+    particles are still the CPU's bit for bit, the probes and diagnostics within round-off (the
+    block sums' order; measured below 1e-15)."""
     script = tmp_path / "blocks.py"
     script.write_text(BLOCKS)
     done = _simulated([str(script)])
     assert done.returncode == 0, done.stdout + done.stderr
-    diff = json.loads(done.stdout.strip().splitlines()[-1])
-    assert all(diff[k] == 0.0 for k in ("x", "y", "u", "v", "rho", "mass", "time")), diff
-    assert diff["eta"] <= 1e-12 and diff["diagnostics"] <= 1e-12, diff  # the probes' block sums
+    for case, diff in json.loads(done.stdout.strip().splitlines()[-1]).items():
+        assert all(diff[k] == 0.0 for k in ("x", "y", "u", "v", "rho", "mass", "time")), (case, diff)
+        assert diff["eta"] <= 1e-12 and diff["diagnostics"] <= 1e-12, (case, diff)  # the probes' block sums
 
 
 RESTART = textwrap.dedent("""

@@ -132,10 +132,12 @@ class DeviceRun:
         from campaign.sph.cuda import require
 
         self.device = require()
-        # Under the simulator, which pays per launched thread, the host reads the rebuild flag and
-        # skips the build kernels when it is 0, and every launch has one thread; on a GPU they are
-        # launched and return at once (no round trip). The kernels that run are the same.
-        self.gate_on_host = bool(cuda.config.ENABLE_CUDASIM)
+        # Under the simulator, which pays per launched thread, every launch has one thread and the
+        # host reads the rebuild flag to skip the build kernels when it is 0; on a GPU they are
+        # launched and return at once (no round trip per evaluation), unless ``gate_on_host`` is
+        # set (benchmarks/gpu_check.py measures both). The kernels that run are the same.
+        self.simulator = bool(cuda.config.ENABLE_CUDASIM)
+        self.gate_on_host = self.simulator
         m = sim.model
         s = sim.settings
         n = sim.n_fluid
@@ -209,7 +211,7 @@ class DeviceRun:
 
     def _grid(self, n: int) -> tuple[int, int]:
         """(blocks, threads) of a launch over ``n`` items: one thread per item on a device."""
-        return (1, SIMULATOR_THREADS) if self.gate_on_host else (K.blocks(n), K.TPB)
+        return (1, SIMULATOR_THREADS) if self.simulator else (K.blocks(n), K.TPB)
 
     def _nb(self, n: int) -> int:
         """Blocks of a launch over ``n`` items (the block results a reduction leaves)."""
