@@ -300,3 +300,17 @@ def test_mass_flux_is_the_quasi_lagrangian_density_flux_times_the_volume():
     assert abs(on.dm.sum()) < 4e-5 * np.abs(on.dm).sum()
     assert np.all(fixed.dm == 0.0)
     assert np.all(rates(mass_flux=True, shifting="none")[0].dm == 0.0)
+
+
+def test_body_force_remembers_recent_times_without_going_stale():
+    """The force of the last few stage times is kept (BodyForce.CACHE_SIZE); times revisited after
+    others, and more distinct times than the cache holds, still give the scene's own value."""
+    from campaign.sph.terms.forcing import BodyForce
+
+    scene = Scene.from_ratios(0.02, 1.044)
+    force = BodyForce(scene)
+    times = [0.0, 0.1, 0.1, 0.2, 0.05, 0.3, 0.4, 0.45, 0.0, 0.1, 0.7, 0.3]
+    for t in times:
+        fx, fy = force(t)
+        assert fx == -float(scene.tank_acceleration(t)) and fy == -9.81
+    assert len(force._recent) <= BodyForce.CACHE_SIZE

@@ -25,15 +25,26 @@ class BodyForce:
     """f(t) for a scene: ``BodyForce(scene)(t) -> (fx, fy)``.
 
     ``tank_acceleration`` replaces the scene's sway acceleration x''(t) (m/s^2) when given (a steady
-    lateral acceleration, for instance).
+    lateral acceleration, for instance). The last few times' values are kept: a step asks for the
+    force at the same three stage times from its evaluations, its energy budget and its frame
+    work (nine calls of the scene's vectorised sway per RK4 step, 4.5 % of a step at N = 10).
     """
+
+    CACHE_SIZE = 4
+    """Times remembered (an RK4 step has three distinct stage times)."""
 
     def __init__(self, scene: Scene, tank_acceleration: Callable[[float], float] | None = None):
         self._accel = tank_acceleration or (lambda t: float(scene.tank_acceleration(t)))
         self.gravity = scene.gravity
+        self._recent: dict[float, tuple[float, float]] = {}
 
     def __call__(self, t: float) -> tuple[float, float]:
-        return -float(self._accel(t)), -self.gravity
+        value = self._recent.get(t)
+        if value is None:
+            if len(self._recent) >= self.CACHE_SIZE:
+                self._recent.clear()
+            value = self._recent[t] = (-float(self._accel(t)), -self.gravity)
+        return value
 
 
 @njit(cache=True, inline="always")
