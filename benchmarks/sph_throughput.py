@@ -50,6 +50,14 @@ rest, solver of 7b56d3f): medians 43,400 (reference law), 47,800 (flow law, 1.10
 (balanced, 1.01x) and 46,800 (mass flux, 1.08x) particle-steps/s, each variant's three runs
 spreading +-10 % (39,800-46,600 for the reference): the laws and the mass flux cost the same within
 the host's noise, as expected of one O(n) pass or one more sum per pair.
+2026-12-22, 08:50-09:00 UTC, the box otherwise idle (load < 1.3), solver of d1f92b5 plus the frame
+work's np.sum (`--settings reference --resolution 40 --resolution 80 --threads 1 --threads 2 --steps 40
+--repeat 3`, and `--resolution 80 --threads 2 --threads 1 --steps 40 --repeat 3`): N = 40, one thread
+92,400 and two threads 162,100 particle-steps/s (medians, 1.75x; a single pair of runs 1.89x, two
+one-thread runs side by side 1.99x); N = 80, 89,500 and 156,000 (1.74x; runs of 115,000 to 163,000).
+Before the frame work's BLAS dot was replaced, N = 80 on two threads read 1.28-1.32x and the
+one-thread run used 1.5 CPUs: OpenBLAS starts its own threads for a dot of 18,000 numbers, and
+their busy-waiting competed with numba's; OPENBLAS_NUM_THREADS=1 gave 1.85x with the old code.
 """
 
 from __future__ import annotations

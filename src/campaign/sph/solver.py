@@ -221,7 +221,10 @@ class Simulation:
         u_old = self._state[2]
         new, dt, _, mass_rate, energy = self.integrator.step(self._system, self._state, self.time)
         fx, _ = self.force(self.time + 0.5 * dt)
-        self._work += dt * fx * float(np.dot(self.mass, 0.5 * (u_old + new[2])))
+        # np.sum, not np.dot: a BLAS dot of a long vector starts OpenBLAS's own threads, whose
+        # busy-waiting took the second core from numba's threads (N = 80 on two threads: 1.32x one
+        # thread with np.dot, 1.85x without; benchmarks/sph_throughput.py)
+        self._work += dt * fx * float(np.sum(self.mass * (0.5 * (u_old + new[2]))))
         if self.energy_budget:
             # a step without term arrays (continued from a checkpoint written without the budget)
             # leaves the budget unknown from there on: NaN, not a silently missing step
@@ -359,7 +362,7 @@ class Simulation:
         _, y, u, v, rho = state
         rho0 = self.settings.density
         e = self.model.sound_speed**2 * (np.log(rho / rho0) + rho0 / rho - 1.0)
-        return float(np.dot(mass_rate, 0.5 * (u * u + v * v) + self.scene.gravity * y + e))
+        return float(np.sum(mass_rate * (0.5 * (u * u + v * v) + self.scene.gravity * y + e)))  # no BLAS threads
 
     def _reflect(self, state) -> None:
         """Mirror the particles that drifted through a wall back inside (walls.reflect_crossings),
