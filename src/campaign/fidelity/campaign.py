@@ -70,6 +70,16 @@ def auto_numerics(numerics: Mapping[str, Mapping[str, Any]] | None,
     return out
 
 
+def _advise_sph(base, measures, numerics: dict[str, dict[str, Any]], thresholds: FidelityThresholds) -> str:
+    """Put ``recommend_sph``'s automatic changes for ``base`` (a RunConfig of model sph) into
+    ``numerics["sph"]`` under every key that section sets itself (an override always wins); returns
+    the whole advice as the JSON of the run-file attribute ``fidelity_sph_advice``."""
+    own = dict(numerics.get("sph", {}))
+    advice = recommend_sph(base.scene, measures, base=base.settings, thresholds=thresholds, overrides=own)
+    numerics["sph"] = {**{a.name: a.value for a in advice.advice if a.source == "auto" and a.changed}, **own}
+    return json.dumps([a.to_dict() for a in advice.advice])
+
+
 def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[str, Any]] | None = None,
                      thresholds: FidelityThresholds = DEFAULT_THRESHOLDS
                      ) -> tuple[dict[str, Any], dict[str, dict[str, Any]], dict[str, Any]]:
@@ -89,10 +99,7 @@ def auto_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mapping[
     chosen["model"] = choice.run_model
     attrs = {**choice.to_attrs(), "fidelity": "auto", "fidelity_ceiling": ceiling}
     if choice.run_model == "sph":
-        own = dict(numerics.get("sph", {}))
-        advice = recommend_sph(base.scene, choice.measures, base=base.settings, thresholds=thresholds, overrides=own)
-        numerics["sph"] = {**{a.name: a.value for a in advice.advice if a.source == "auto" and a.changed}, **own}
-        attrs["fidelity_sph_advice"] = json.dumps([a.to_dict() for a in advice.advice])
+        attrs["fidelity_sph_advice"] = _advise_sph(base, choice.measures, numerics, thresholds)
     else:
         chosen["resolution"] = None
         chosen["backend"] = None  # --backend applies to the SPH model only
@@ -111,8 +118,5 @@ def physics_run_options(options: Mapping[str, Any], numerics: Mapping[str, Mappi
         raise InputError("physics", "auto", f"applies to model sph only (model: {options.get('model')})")
     out = {k: dict(v) for k, v in (numerics or {}).items()}
     base = build_run_config({**options, "model": "sph"}, out)
-    own = dict(out.get("sph", {}))
-    advice = recommend_sph(base.scene, scene_measures(base.scene, thresholds.damping), base=base.settings,
-                           thresholds=thresholds, overrides=own)
-    out["sph"] = {**{a.name: a.value for a in advice.advice if a.source == "auto" and a.changed}, **own}
-    return out, {"physics": "auto", "fidelity_sph_advice": json.dumps([a.to_dict() for a in advice.advice])}
+    advice = _advise_sph(base, scene_measures(base.scene, thresholds.damping), out, thresholds)
+    return out, {"physics": "auto", "fidelity_sph_advice": advice}
