@@ -7,17 +7,19 @@ first from rest (the adaptive stop with DEFAULT_RULE); every point is also run f
 adaptive stop with DEFAULT_RULE, the same tolerance 0.005). Each run's WEFD (mean per-period
 maximum at eta5 over its trailing stop window) is compared with a reference on its own branch:
 the run continued at the same forcing for REFERENCE_PERIODS more periods, reduced over the last
-half. A sweep's turning points are where its WEFD jumps between neighbouring points (by a factor
-1.5 or more: ``campaign.figures.wefd.sweep_jumps``, what the WEFD figure draws); the Duffing
-folds are ``campaign.theory.duffing.fold_period_ratios`` (m at the forcing frequency) with the
+half. ``--tolerances`` repeats the study at other stop tolerances (both rules' ``tolerance``; the
+windows stay), which gives each approach's cost at equal WEFD accuracy: the periods a sweep needs
+at the loosest tolerance that keeps its points within a given error. A sweep's turning points are
+where its WEFD jumps between neighbouring points (by a factor 1.5 or more:
+``campaign.figures.wefd.sweep_jumps``, what the WEFD figure draws); the Duffing folds are ``campaign.theory.duffing.fold_period_ratios`` (m at the forcing frequency) with the
 same damping and undamped. The cost is counted in forcing periods, what an SPH run would pay
 (the modal runner integrates the whole ``--periods`` and cuts the series at the stop, so its wall
 time barely changes).
 
-Writes docs/studies/hysteresis.csv (one row per amplitude and sweep: up, down, from_rest) and
-prints the per-point numbers.
+Writes docs/studies/hysteresis.csv (one row per tolerance, amplitude and sweep: up, down,
+from_rest) and prints the per-point numbers.
 
-    python studies/hysteresis.py [--amplitudes 0.01,0.03] [--out docs/studies/hysteresis.csv]
+    python studies/hysteresis.py [--amplitudes 0.01,0.03] [--tolerances 0.005] [--out docs/studies/hysteresis.csv]
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from datetime import date
 from pathlib import Path
 
@@ -90,13 +93,16 @@ def reference(folder: Path, path: Path) -> float:
     return float(per_period_maxima(ref["eta"].values[PROBE], window.edges).mean())
 
 
-def sweep(folder: Path, amplitude: float, branch: str) -> list[dict]:
+def sweep(folder: Path, amplitude: float, branch: str, tolerance: float) -> list[dict]:
+    """One sweep (``up``, ``down`` or every point ``from_rest``) with both stop rules at ``tolerance``."""
+    rest_rule = replace(DEFAULT_RULE, tolerance=tolerance)
+    continued_rule = replace(CONTINUED_RULE, tolerance=tolerance)
     ratios = RATIOS if branch != "down" else RATIOS[::-1]
     rows, previous = [], None
     for ratio in ratios:
         continued = branch != "from_rest" and previous is not None
-        path, wall = run(folder, f"{branch}-A{amplitude}-T{ratio}", amplitude, ratio,
-                         previous if continued else None, CONTINUED_RULE if continued else DEFAULT_RULE)
+        path, wall = run(folder, f"{branch}-A{amplitude}-T{ratio}-tol{tolerance}", amplitude, ratio,
+                         previous if continued else None, continued_rule if continued else rest_rule)
         attrs = read_run(path).attrs
         value = wefd(path)
         ref = reference(folder, path)
@@ -118,23 +124,30 @@ def turning_points(rows: list[dict], direction: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--amplitudes", default="0.01,0.03")
+    parser.add_argument("--tolerances", default="0.005",
+                        help="comma-separated stop tolerances to run the study at (default: the rules' 0.005)")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "hysteresis.csv")
     args = parser.parse_args(argv)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
                             text=True).stdout.strip()
     coeffs = modal_coefficients(1.0, 0.35, 9.81, 61)
+    command = "python studies/hysteresis.py" + "".join(
+        f" {flag} {value}" for flag, value, default in (("--amplitudes", args.amplitudes, "0.01,0.03"),
+                                                        ("--tolerances", args.tolerances, "0.005"))
+        if value != default)
     out_rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for amplitude in (float(a) for a in args.amplitudes.split(",")):
+        for tolerance, amplitude in ((float(t), float(a)) for t in args.tolerances.split(",")
+                                     for a in args.amplitudes.split(",")):
             folds = fold_period_ratios(coeffs, amplitude, 0.01, "forcing")
             undamped = fold_period_ratios(coeffs, amplitude, 0.0, "forcing")
             for branch in ("up", "down", "from_rest"):
-                rows = sweep(Path(tmp), amplitude, branch)
+                rows = sweep(Path(tmp), amplitude, branch, tolerance)
                 cont = [r for r in rows if r["continued"]] or rows
-                print(f"A/L {amplitude} {branch}: " + " ".join(
-                    f"{r['ratio']:.2f}:{r['periods']}:{r['wefd']:.4f}:{r['error_pct']:.2f}%" for r in rows))
+                print(f"tolerance {tolerance} A/L {amplitude} {branch}: " + " ".join(
+                    f"{r['ratio']:.2f}:{r['periods']}:{r['wefd']:.4f}:{r['error_pct']:.2f}%" for r in rows), flush=True)
                 out_rows.append({
-                    "amplitude": amplitude, "sweep": branch, "points": len(rows),
+                    "tolerance": tolerance, "amplitude": amplitude, "sweep": branch, "points": len(rows),
                     "jumps": turning_points(rows, branch),
                     "duffing_folds_xi": " ".join(f"{f:.4f}" for f in folds) or "none",
                     "duffing_folds_undamped": " ".join(f"{f:.4f}" for f in undamped) or "none",
@@ -145,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
                     "error_median_pct": f"{np.median([r['error_pct'] for r in rows]):.3f}",
                     "error_max_pct": f"{max(r['error_pct'] for r in rows):.3f}",
                     "commit": commit, "date": date.today().isoformat(), "machine": MACHINE,
-                    "command": "python studies/hysteresis.py",
+                    "command": command,
                 })
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with args.out.open("w", newline="") as f:
