@@ -1,0 +1,95 @@
+"""Why a finished run did (not) stop: the adaptive stop's two measures at chosen periods, per run file.
+
+For each run file (from rest or continued, ``campaign run --start-from``: the rule is the one the
+run would use, DEFAULT_RULE or CONTINUED_RULE) this prints and writes:
+
+* the WEFD over the last 100 periods at eta5 and the scatter of its per-period maxima (std / mean,
+  %): the noise an SPH probe adds at that resolution;
+* the rule's running-mean change (largest relative change of the trailing-window mean over the last
+  window, at every probe above the floor, %) after ``--periods`` periods;
+* the free-mode ratio at eta5 after the same periods, evaluated whatever the running mean does
+  (the spectral ratio, or the non-periodic part where the spectrum cannot separate the free mode).
+
+Against the rule's tolerance (0.005) and free-mode limit (0.01) these say whether a run that ran to
+its cap was still settling or sat on a noise floor.
+
+    python studies/stop_noise.py RUN.nc [RUN.nc ...] [--periods 24,48,100,200] [--csv OUT.csv] [--command TEXT]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import subprocess
+import sys
+from dataclasses import replace
+from datetime import date
+from pathlib import Path
+
+from campaign.analysis.maxima import per_period_maxima
+from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, stop_decision
+from campaign.analysis.window import select_window
+from campaign.io import read_run
+
+REPO = Path(__file__).resolve().parents[1]
+PROBE = 1  # eta5
+MACHINE = "2-core shared x86_64 development box"
+
+
+def measure(path: Path, periods: list[int]) -> dict:
+    """One row: the run's WEFD, its maxima's scatter, and the rule's two measures at ``periods``."""
+    ds = read_run(path)
+    attrs = ds.attrs
+    period = float(attrs["period"])
+    first = float(attrs["first_natural_period"])
+    time, eta = ds["time"].values, ds["eta"].values
+    continued = "start_from_run" in attrs
+    rule = CONTINUED_RULE if continued else DEFAULT_RULE
+    free_only = replace(rule, tolerance=1.0)  # reach the free-mode check whatever the running mean does
+    n = int(round(float(attrs["simulated_time"]) / period))
+    maxima = per_period_maxima(eta[PROBE], select_window(time, period, n - 100, min_periods=1).edges)
+    row = {"period_ratio": f"{float(attrs['period_ratio']):g}",
+           "start": f"continued from T/T1 {float(attrs['start_from_period_ratio']):g}" if continued else "rest",
+           "adaptive_stop": attrs.get("adaptive_stop", "off"), "periods_run": n,
+           "wall_s": f"{float(attrs['wall_time']):.0f}", "eta5_last100": f"{maxima.mean():.4f}",
+           "eta5_maxima_std_pct": f"{100 * maxima.std() / maxima.mean():.1f}"}
+    for p in periods:
+        cut = time <= p * period + 1e-9 * period
+        row[f"mean_change_p{p}_pct"] = f"{100 * stop_decision(time[cut], eta[:, cut], period, first, rule).change:.2f}"
+    for p in periods:
+        cut = time <= p * period + 1e-9 * period
+        row[f"free_mode_p{p}"] = f"{stop_decision(time[cut], eta[:, cut], period, first, free_only).free_mode_ratio:.4f}"
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("runs", nargs="+", type=Path, metavar="RUN.nc")
+    parser.add_argument("--periods", default="24,48,100,200", help="comma-separated whole periods (default 24,48,100,200)")
+    parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
+    parser.add_argument("--command", default="", help="how the run files were made, for the CSV's command column")
+    args = parser.parse_args(argv)
+    periods = [int(p) for p in args.periods.split(",")]
+    missing = [str(p) for p in args.runs if not p.is_file()]
+    if missing:
+        print(f"stop_noise.py: error: no such run file: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
+                            text=True).stdout.strip()
+    rows = [measure(path, periods) for path in args.runs]
+    for row in rows:
+        print(" ".join(f"{k}={v}" for k, v in row.items()))
+    if args.csv:
+        command = "python studies/stop_noise.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
+        for row in rows:
+            row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
+        with args.csv.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        print(f"wrote {args.csv}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
