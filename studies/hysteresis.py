@@ -11,8 +11,9 @@ half. ``--tolerances`` repeats the study at other stop tolerances (both rules' `
 windows stay), which gives each approach's cost at equal WEFD accuracy: the periods a sweep needs
 at the loosest tolerance that keeps its points within a given error. A sweep's turning points are
 where its WEFD jumps between neighbouring points (by a factor 1.5 or more:
-``campaign.figures.wefd.sweep_jumps``, what the WEFD figure draws); the Duffing folds are ``campaign.theory.duffing.fold_period_ratios`` (m at the forcing frequency) with the
-same damping and undamped. The cost is counted in forcing periods, what an SPH run would pay
+``campaign.figures.wefd.sweep_jumps``, what the WEFD figure draws); the Duffing folds are
+``campaign.theory.duffing.fold_period_ratios`` (m at the forcing frequency) with the same damping
+and undamped. The cost is counted in forcing periods, what an SPH run would pay
 (the modal runner integrates the whole ``--periods`` and cuts the series at the stop, so its wall
 time barely changes).
 
@@ -25,8 +26,6 @@ from_rest) and prints the per-point numbers.
 from __future__ import annotations
 
 import argparse
-import csv
-import subprocess
 import sys
 import tempfile
 import time
@@ -45,13 +44,12 @@ from campaign.io import read_run
 from campaign.runner import continue_from, run_scene
 from campaign.theory.coefficients import modal_coefficients
 from campaign.theory.duffing import fold_period_ratios
+from provenance import MACHINE, REPO, git_commit, write_rows
 
-REPO = Path(__file__).resolve().parents[1]
 RATIOS = [round(0.90 + 0.01 * k, 2) for k in range(31)]
 MAX_PERIODS = 300.0
 REFERENCE_PERIODS = 200.0
 PROBE = 1  # eta5
-MACHINE = "2-core shared x86_64 development box"
 
 
 def wefd(path: Path) -> float:
@@ -128,8 +126,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="comma-separated stop tolerances to run the study at (default: the rules' 0.005)")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "hysteresis.csv")
     args = parser.parse_args(argv)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
-                            text=True).stdout.strip()
+    commit = git_commit()
     coeffs = modal_coefficients(1.0, 0.35, 9.81, 61)
     command = "python studies/hysteresis.py" + "".join(
         f" {flag} {value}" for flag, value, default in (("--amplitudes", args.amplitudes, "0.01,0.03"),
@@ -160,11 +157,7 @@ def main(argv: list[str] | None = None) -> int:
                     "commit": commit, "date": date.today().isoformat(), "machine": MACHINE,
                     "command": command,
                 })
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    with args.out.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(out_rows[0]))
-        writer.writeheader()
-        writer.writerows(out_rows)
+    write_rows(args.out, out_rows)
     print(f"wrote {args.out}")
     return 0
 

@@ -38,7 +38,6 @@ import argparse
 import csv
 import datetime
 import math
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -54,6 +53,7 @@ from campaign.sph import Simulation, SPHSettings
 from campaign.sph.model import sound_speed
 from campaign.theory.linear import compressible_period_ratio, natural_period
 from campaign.theory.damping import laminar_damping
+from provenance import git_commit
 
 TERMS = {
     "reference": {},
@@ -132,8 +132,7 @@ PROVENANCE = ("commit", "date", "machine", "command")
 def append_budget_row(path: Path, head: dict, budget, machine: str) -> None:
     """Append one case's budget row (TermBudget.percent_row, benchmarks/energy_budget.py's columns)
     to ``path``, with the header when the file is new."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    row = {**head, **budget.percent_row(), "commit": commit or "unknown", "date": datetime.date.today().isoformat(),
+    row = {**head, **budget.percent_row(), "commit": git_commit(), "date": datetime.date.today().isoformat(),
            "machine": machine, "command": "python studies/mode_damping.py " + " ".join(sys.argv[1:])}
     new = not path.exists()
     with path.open("a", newline="") as f:

@@ -19,8 +19,6 @@ its cap was still settling or sat on a noise floor.
 from __future__ import annotations
 
 import argparse
-import csv
-import subprocess
 import sys
 from dataclasses import replace
 from datetime import date
@@ -30,10 +28,9 @@ from campaign.analysis.maxima import per_period_maxima
 from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, stop_decision
 from campaign.analysis.window import select_window
 from campaign.io import read_run
+from provenance import MACHINE, git_commit, write_rows
 
-REPO = Path(__file__).resolve().parents[1]
 PROBE = 1  # eta5
-MACHINE = "2-core shared x86_64 development box"
 
 
 def measure(path: Path, periods: list[int]) -> dict:
@@ -53,13 +50,13 @@ def measure(path: Path, periods: list[int]) -> dict:
            "adaptive_stop": attrs.get("adaptive_stop", "off"), "periods_run": n,
            "wall_s": f"{float(attrs['wall_time']):.0f}", "eta5_last100": f"{maxima.mean():.4f}",
            "eta5_maxima_std_pct": f"{100 * maxima.std() / maxima.mean():.1f}"}
+    changes, free_modes = {}, {}
     for p in periods:
         cut = time <= p * period + 1e-9 * period
-        row[f"mean_change_p{p}_pct"] = f"{100 * stop_decision(time[cut], eta[:, cut], period, first, rule).change:.2f}"
-    for p in periods:
-        cut = time <= p * period + 1e-9 * period
-        row[f"free_mode_p{p}"] = f"{stop_decision(time[cut], eta[:, cut], period, first, free_only).free_mode_ratio:.4f}"
-    return row
+        changes[f"mean_change_p{p}_pct"] = f"{100 * stop_decision(time[cut], eta[:, cut], period, first, rule).change:.2f}"
+        free = stop_decision(time[cut], eta[:, cut], period, first, free_only).free_mode_ratio
+        free_modes[f"free_mode_p{p}"] = f"{free:.4f}"
+    return {**row, **changes, **free_modes}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -74,8 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     if missing:
         print(f"stop_noise.py: error: no such run file: {', '.join(missing)}", file=sys.stderr)
         return 2
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
-                            text=True).stdout.strip()
+    commit = git_commit()
     rows = [measure(path, periods) for path in args.runs]
     for row in rows:
         print(" ".join(f"{k}={v}" for k, v in row.items()))
@@ -83,10 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         command = "python studies/stop_noise.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
         for row in rows:
             row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
-        with args.csv.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_rows(args.csv, rows)
         print(f"wrote {args.csv}")
     return 0
 
