@@ -44,12 +44,14 @@ from campaign.io import read_run
 from campaign.runner import continue_from, run_scene
 from campaign.theory.coefficients import modal_coefficients
 from campaign.theory.duffing import fold_period_ratios
-from provenance import MACHINE, REPO, git_commit, write_rows
+from provenance import MACHINE, REPO, git_commit, number_list, write_rows
 
 RATIOS = [round(0.90 + 0.01 * k, 2) for k in range(31)]
 MAX_PERIODS = 300.0
 REFERENCE_PERIODS = 200.0
 PROBE = 1  # eta5
+AMPLITUDES = [0.01, 0.03]
+TOLERANCES = [0.005]  # the stop rules' own
 
 
 def wefd(path: Path) -> float:
@@ -121,21 +123,22 @@ def turning_points(rows: list[dict], direction: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--amplitudes", default="0.01,0.03")
-    parser.add_argument("--tolerances", default="0.005",
-                        help="comma-separated stop tolerances to run the study at (default: the rules' 0.005)")
+    parser.add_argument("--amplitudes", type=number_list(float, 0.0, 0.3), default=AMPLITUDES,
+                        help="comma-separated A/L, 0 to 0.3 (default 0.01,0.03)")
+    parser.add_argument("--tolerances", type=number_list(float, 0.0, 1.0), default=TOLERANCES,
+                        help="comma-separated stop tolerances, 0 to 1, to run the study at (default: the rules' 0.005)")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "studies" / "hysteresis.csv")
     args = parser.parse_args(argv)
     commit = git_commit()
     coeffs = modal_coefficients(1.0, 0.35, 9.81, 61)
     command = "python studies/hysteresis.py" + "".join(
-        f" {flag} {value}" for flag, value, default in (("--amplitudes", args.amplitudes, "0.01,0.03"),
-                                                        ("--tolerances", args.tolerances, "0.005"))
-        if value != default)
+        f" {flag} " + ",".join(f"{v:g}" for v in values)
+        for flag, values, default in (("--amplitudes", args.amplitudes, AMPLITUDES),
+                                      ("--tolerances", args.tolerances, TOLERANCES))
+        if values != default)
     out_rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for tolerance, amplitude in ((float(t), float(a)) for t in args.tolerances.split(",")
-                                     for a in args.amplitudes.split(",")):
+        for tolerance, amplitude in ((t, a) for t in args.tolerances for a in args.amplitudes):
             folds = fold_period_ratios(coeffs, amplitude, 0.01, "forcing")
             undamped = fold_period_ratios(coeffs, amplitude, 0.0, "forcing")
             for branch in ("up", "down", "from_rest"):

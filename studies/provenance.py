@@ -7,6 +7,7 @@ without leaving a partial file behind (campaign.io.atomic).
 
 from __future__ import annotations
 
+import argparse
 import csv
 import subprocess
 from pathlib import Path
@@ -35,3 +36,19 @@ def write_rows(path: Path, rows: list[dict]) -> None:
 
     path.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(path, write)
+
+
+def number_list(kind: type, low: float, high: float):
+    """An argparse ``type``: comma-separated numbers of ``kind`` in (``low``, ``high``], or a usage
+    error naming the value and the allowed range."""
+    def parse(text: str) -> list:
+        try:
+            values = [kind(part) for part in text.split(",")]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: must be comma-separated {kind.__name__} values") from None
+        bad = [v for v in values if not low < v <= high]
+        if bad:
+            raise argparse.ArgumentTypeError(f"{text!r}: {bad[0]} is outside the allowed range ({low:g}, {high:g}]")
+        return values
+
+    return parse

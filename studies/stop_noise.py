@@ -28,7 +28,7 @@ from campaign.analysis.maxima import per_period_maxima
 from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, stop_decision
 from campaign.analysis.window import select_window
 from campaign.io import read_run
-from provenance import MACHINE, git_commit, write_rows
+from provenance import MACHINE, git_commit, number_list, write_rows
 
 PROBE = 1  # eta5
 
@@ -62,11 +62,12 @@ def measure(path: Path, periods: list[int]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+", type=Path, metavar="RUN.nc")
-    parser.add_argument("--periods", default="24,48,100,200", help="comma-separated whole periods (default 24,48,100,200)")
+    parser.add_argument("--periods", type=number_list(int, 0, 10000), default="24,48,100,200",
+                        help="comma-separated whole periods, 1 to 10000 (default 24,48,100,200)")
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     parser.add_argument("--command", default="", help="how the run files were made, for the CSV's command column")
     args = parser.parse_args(argv)
-    periods = [int(p) for p in args.periods.split(",")]
+    periods = args.periods
     missing = [str(p) for p in args.runs if not p.is_file()]
     if missing:
         print(f"stop_noise.py: error: no such run file: {', '.join(missing)}", file=sys.stderr)
