@@ -1,11 +1,13 @@
 """Adaptive stopping (campaign.analysis.stopping) on synthetic series with known answers."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from campaign.analysis.stopping import StoppingRule, first_stop, stop_decision
+from campaign.analysis.maxima import per_period_maxima
+from campaign.analysis.stopping import SCATTER_PERIODS, StoppingRule, first_stop, stop_decision
 from campaign.errors import InputError
 
 T = 1.0  # forcing period (s)
@@ -72,3 +74,60 @@ def test_rule_is_validated():
     t, eta, _ = _series(50)
     with pytest.raises(InputError, match="reference_probe"):
         stop_decision(t, eta, T, T1, RULE, reference_probe=3)
+
+
+NOISY = StoppingRule(tolerance=0.005, window_periods=6, min_periods=12, max_periods=400, spectral_periods=12,
+                     noise_z=2.0)
+
+
+def _noisy(periods, sigma, seed=0, **kw):
+    """``_series`` plus white noise of rms ``sigma`` on every sample (particle noise at a probe)."""
+    t, eta, forced = _series(periods, **kw)
+    return t, eta + sigma * np.random.default_rng(seed).standard_normal(t.size), forced
+
+
+def test_noise_keeps_the_noise_free_rule_from_stopping_but_not_the_noise_aware_one():
+    t, eta, _ = _noisy(400, 0.02)
+    assert "maximum duration" in first_stop(t, eta, T, T1, replace(NOISY, noise_z=0.0), reference_probe=0).reason
+    d = first_stop(t, eta, T, T1, NOISY, reference_probe=0)
+    assert d.stop and "converged" in d.reason and d.periods < 300
+    # the window was grown until the mean's standard error is within the tolerance
+    assert d.standard_error <= NOISY.tolerance and d.window > NOISY.window_periods
+    # and that error is honest: the stopped mean lies within 3 standard errors of a 4000-period mean
+    t_long, eta_long, _ = _noisy(4000, 0.02, seed=1)
+    edges = np.arange(4001) * SPP  # sample index of each period's start
+    long_mean = per_period_maxima(eta_long, edges).mean()
+    assert abs(d.mean[0] - long_mean) / long_mean < 3 * d.standard_error
+
+
+def test_the_noise_aware_rule_sees_a_drift_larger_than_the_noise():
+    t, eta, _ = _noisy(200, 0.02)
+    drift = eta * (1 + 0.002 * t)  # maxima grow 0.2% per period
+    d = stop_decision(t, drift, T, T1, NOISY, reference_probe=0)
+    assert not d.stop and "drifting" in d.reason and d.change > NOISY.tolerance
+
+
+def test_the_noise_aware_rule_waits_for_a_free_mode_above_the_noise_floor():
+    decay = 0.04  # 1/s: as in the noise-free case, the envelope 0.5 exp(-decay t) is 1% at ~98 s
+    sigma = 0.01
+    t, eta, _ = _noisy(400, sigma, free=0.5, decay=decay)
+    d = first_stop(t, eta, T, T1, NOISY, reference_probe=0)
+    assert d.stop and "converged" in d.reason
+    half = 0.5 * (np.max(eta[-SPP * 100:]) - np.min(eta[-SPP * 100:]))
+    floor = math.sqrt(2) * sigma / half  # the non-periodic ratio of the noise alone
+    envelope = 0.5 * math.exp(-decay * (d.periods - NOISY.spectral_periods) * T) / half
+    assert envelope < floor  # the free mode had sunk below the noise over the whole check window
+    clean = first_stop(*_series(400, free=0.5, decay=decay)[:2], T, T1, NOISY, reference_probe=0)
+    assert clean.stop and clean.free_mode_ratio < NOISY.free_mode_limit  # without noise: the noise-free limit
+
+
+def test_without_noise_the_noise_aware_rule_stops_with_the_shortest_window():
+    t, eta, forced = _series(100, spp=400)
+    d = first_stop(t, eta, T, T1, NOISY, reference_probe=0)
+    assert d.stop and d.periods == max(NOISY.min_periods, SCATTER_PERIODS) and d.window == NOISY.window_periods
+    assert d.standard_error < 1e-6
+
+
+def test_noise_z_is_validated():
+    with pytest.raises(InputError, match="stop.noise_z"):
+        StoppingRule(noise_z=-1.0)

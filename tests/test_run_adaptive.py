@@ -1,6 +1,7 @@
 """campaign run --adaptive-stop: the online stop (SPH loop) and the offline cut (theory models) agree,
 snapshots after the stop are skipped, and a stopped run's series is the start of the full one."""
 
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ import xarray as xr
 from campaign.analysis.stopping import StoppingRule, first_stop
 from campaign.cli import main
 from campaign.config import build_run_config
-from campaign.runner.adaptive import advance_adaptive, rule_for
+from campaign.runner.adaptive import advance_adaptive, rule_for, stop_attrs
 
 SPP = 40
 
@@ -61,6 +62,32 @@ def test_without_convergence_the_run_goes_to_its_end():
     sim = _FakeSim(config.scene.sway.period, config.scene.natural_period(1), decay=0.0)
     assert advance_adaptive(sim, config, rule_for(config, StoppingRule()), lambda s: None, [], lambda s, r: None) is None
     assert sim.time == pytest.approx(config.duration)
+
+
+class _NoisyDriftingSim(_FakeSim):
+    """A forced response whose samples carry white noise (particle noise) and whose size grows by
+    0.3 % per period: the noise sets a window of some 30 periods, and the drift never lets it stop."""
+
+    def _eta(self, t):
+        noise = np.random.default_rng(0).standard_normal(200 * SPP + 1)[: t.size]
+        eta = (1 + 0.003 * t / self.period) * np.sin(2 * np.pi / self.period * t) + 0.04 * noise
+        return np.stack([eta, -eta])
+
+
+def test_the_noise_aware_rule_records_its_window_at_the_end():
+    config = build_run_config({"model": "sph", "amplitude": 0.01, "period_ratio": 0.7, "periods": 80,
+                               "samples_per_period": SPP, "resolution": 10})
+    sim = _NoisyDriftingSim(config.scene.sway.period, config.scene.natural_period(1), decay=0.0)
+    rule = rule_for(config, StoppingRule(noise_z=2.0))
+    assert advance_adaptive(sim, config, replace(rule, noise_z=0.0), lambda s: None, [], lambda s, r: None) is None
+    sim.time = 0.0
+    decision = advance_adaptive(sim, config, rule, lambda s: None, [], lambda s, r: None)
+    assert sim.time == pytest.approx(config.duration)
+    assert decision is not None and "maximum duration" in decision.reason and decision.periods == 80
+    # the run's end records the window its noise needs, not the shortest one
+    assert rule.window_periods < decision.window <= 40 and decision.standard_error <= rule.tolerance
+    attrs = stop_attrs(decision, rule)
+    assert attrs["adaptive_stop_window_start"] == 80 - decision.window and '"noise_z": 2.0' in attrs["adaptive_stop_rule"]
 
 
 def test_cli_modal_run_is_cut_at_the_stop(tmp_path):

@@ -152,8 +152,9 @@ def first_natural_period(attrs) -> float:
 def run_transient(attrs, transient_periods: float) -> float:
     """The transient (forcing periods) a run is reduced with: ``transient_periods``, except for a run
     continued from another run's state (attribute ``start_from_fingerprint``) that stopped
-    adaptively: its own stop window (``adaptive_stop_window_start``), or, when it ran to the end, its
-    last ``window_periods`` of the rule. Such a run starts near its steady state and is as long as
+    adaptively: its own stop window (``adaptive_stop_window_start``; the noise-aware rule records
+    it at the maximum duration too), or, when it ran to the end, its last ``window_periods`` of the
+    rule. Such a run starts near its steady state and is as long as
     its adaptive stop needed, so a from-rest transient would not fit in it."""
     if "start_from_fingerprint" not in attrs:
         return transient_periods

@@ -99,11 +99,14 @@ def register(subparsers) -> None:
                         "the run file)")
     p.add_argument("--adaptive-stop", action="store_true",
                    help="stop once the running mean of the per-period maxima has converged and the free mode has "
-                        "decayed (campaign.analysis.stopping); --periods is the maximum duration")
+                        "decayed (campaign.analysis.stopping; SPH: judged against the run's own particle noise); "
+                        "--periods is the maximum duration")
     p.add_argument("--stop-tolerance", type=_number, default=0.005,
-                   help="relative change of the trailing mean of the maxima that counts as converged (default 0.005)")
+                   help="relative change of the trailing mean of the maxima that counts as converged; SPH: also "
+                        "the largest standard error of that mean (default 0.005)")
     p.add_argument("--stop-window", type=_integer,
-                   help="periods of the trailing window of maxima (default 20; 6 with --start-from)")
+                   help="periods of the trailing window of maxima (default 20; 6 with --start-from; SPH: the "
+                        "shortest, grown until the noise allows the tolerance)")
     p.add_argument("--stop-min-periods", type=_number,
                    help="never stop before this many periods (default 40, 12 with --start-from; keep it >= the "
                         "WEFD transient + window)")
@@ -158,7 +161,7 @@ def main(args: argparse.Namespace) -> int:
     )
     stopping = None
     if args.adaptive_stop:
-        from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, StoppingRule
+        from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, NOISE_Z, StoppingRule
 
         rule = CONTINUED_RULE if continued else DEFAULT_RULE
         window = args.stop_window if args.stop_window is not None else rule.window_periods
@@ -166,7 +169,8 @@ def main(args: argparse.Namespace) -> int:
         try:
             stopping = StoppingRule(tolerance=args.stop_tolerance, window_periods=window,
                                     min_periods=min(minimum, config.periods), max_periods=config.periods,
-                                    spectral_periods=rule.spectral_periods)
+                                    spectral_periods=rule.spectral_periods,
+                                    noise_z=NOISE_Z if config.model == "sph" else 0.0)
         except InputError as exc:
             raise InputError("--" + exc.field.replace("stop.", "stop-").replace("_periods", "-periods")
                              .replace("window-periods", "window"), exc.value, exc.allowed) from None

@@ -34,11 +34,12 @@ def rule_for(config: RunConfig, rule: StoppingRule) -> StoppingRule:
 
 
 def stop_attrs(decision: StopDecision | None, rule: StoppingRule) -> dict[str, Any]:
-    """Run-file attributes of an adaptive run (the decision that ended it, or the full duration)."""
+    """Run-file attributes of an adaptive run: the decision that ended it (a stop, or the one at the
+    maximum duration, whose window is the one its WEFD uses), or None (ran to the end)."""
     if decision is None:
         return {"adaptive_stop": "ran to the end", **rule.to_attrs()}
     return {"adaptive_stop": decision.reason, "adaptive_stop_periods": int(decision.periods),
-            "adaptive_stop_window_start": int(decision.periods - rule.window_periods), **rule.to_attrs()}
+            "adaptive_stop_window_start": int(decision.periods - decision.window), **rule.to_attrs()}
 
 
 def truncate_at_stop(config: RunConfig, result: ModelOutput, rule: StoppingRule) -> ModelOutput:
@@ -59,9 +60,12 @@ def truncate_at_stop(config: RunConfig, result: ModelOutput, rule: StoppingRule)
 
 def advance_adaptive(sim: Any, config: RunConfig, rule: StoppingRule, progress: Callable[[Any], None],
                      pending: list[tuple[float, float]], snapshot: Callable[[Any, float], None]) -> StopDecision | None:
-    """Advance ``sim`` period by period to the stop or to ``config.duration``; None if it ran to the end.
+    """Advance ``sim`` period by period to the stop or to ``config.duration``.
 
-    ``pending`` (sample time, requested time) snapshots are taken when the run passes them.
+    Returns the decision that stopped it; at the end, None for the noise-free rule (ran to the
+    end) and, for the noise-aware rule, the decision there (its window, sized by the noise, is the
+    stopped run's WEFD window). ``pending`` (sample time, requested time) snapshots are taken when
+    the run passes them.
     """
     period = config.scene.sway.period
     t1 = config.scene.natural_period(1)
@@ -75,7 +79,10 @@ def advance_adaptive(sim: Any, config: RunConfig, rule: StoppingRule, progress: 
             snapshot(sim, requested)
         sim.advance(t_k, progress=progress)
         if t_k >= config.duration - 1e-12:
-            return None
+            if rule.noise_z == 0 or k < rule.window_periods:
+                return None
+            time, eta = sim.series()
+            return stop_decision(np.asarray(time), np.asarray(eta), period, t1, rule)
         if k >= rule.min_periods:
             time, eta = sim.series()
             decision = stop_decision(np.asarray(time), np.asarray(eta), period, t1, rule)
