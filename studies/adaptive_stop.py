@@ -13,6 +13,8 @@ standard run's error (transient 80, 100 periods) is printed beside it for compar
 ``--runfile PATH`` (repeatable) scores the rule on finished run files of any model instead (for
 example a long SPH run): the reference is the file's own maxima from ``--transient`` periods to
 its end, the maximum its length, and the standard run its first 100 periods (where it is longer).
+The rule is the noise-free one unless ``--noise-z`` is given (``campaign run --adaptive-stop``
+gives an SPH run ``noise_z = 2``: ``studies/stop_noise.py --stop-csv`` scores that rule).
 """
 
 from __future__ import annotations
@@ -54,10 +56,11 @@ def main() -> None:
     p.add_argument("--tolerance", type=float, default=0.005)
     p.add_argument("--window", type=int, default=20)
     p.add_argument("--min-periods", type=float, default=40.0)
+    p.add_argument("--noise-z", type=float, default=0.0, help="the rule's noise_z (0: noise-free; SPH's: 2)")
     p.add_argument("--runfile", action="append", help="score a finished run file instead of the modal runs")
     args = p.parse_args()
     rule = StoppingRule(tolerance=args.tolerance, window_periods=args.window, min_periods=args.min_periods,
-                        max_periods=args.max_periods)
+                        max_periods=args.max_periods, noise_z=args.noise_z)
     if args.runfile:
         files = [_from_runfile(path) for path in args.runfile]
         cases = [(ds.attrs["amplitude"], ds.attrs["period_ratio"]) for ds in files]

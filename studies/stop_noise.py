@@ -13,7 +13,14 @@ run would use, DEFAULT_RULE or CONTINUED_RULE) this prints and writes:
 Against the rule's tolerance (0.005) and free-mode limit (0.01) these say whether a run that ran to
 its cap was still settling or sat on a noise floor.
 
-    python studies/stop_noise.py RUN.nc [RUN.nc ...] [--periods 24,48,100,200] [--csv OUT.csv] [--command TEXT]
+With ``--stop-csv`` it also scores the noise-aware rule of SPH (``noise_z = NOISE_Z``, the same
+rule with ``--tolerances``; campaign.analysis.stopping) after the fact, one row per run and
+tolerance: where it would have stopped, the window it grew to, the standard error it states, and
+its WEFD error against the run's own reference, the mean of the maxima over the last
+``--reference-periods`` (100) periods, at eta5 and at the worst probe above the rule's floor.
+
+    python studies/stop_noise.py RUN.nc [RUN.nc ...] [--periods 24,48,100,200] [--csv OUT.csv]
+        [--tolerances 0.005,0.01,0.02 --stop-csv OUT.csv] [--reference-periods 100] [--command TEXT]
 """
 
 from __future__ import annotations
@@ -25,7 +32,9 @@ from datetime import date
 from pathlib import Path
 
 from campaign.analysis.maxima import per_period_maxima
-from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, stop_decision
+import numpy as np
+
+from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, NOISE_Z, first_stop, stop_decision
 from campaign.analysis.window import select_window
 from campaign.io import read_run
 from provenance import MACHINE, git_commit, number_list, write_rows
@@ -33,21 +42,26 @@ from provenance import MACHINE, git_commit, number_list, write_rows
 PROBE = 1  # eta5
 
 
+def _scene(ds) -> tuple[dict, float, float, bool, int]:
+    """The columns naming a run, its period and T1 (s), whether it was continued, and its whole periods."""
+    attrs = ds.attrs
+    period = float(attrs["period"])
+    continued = "start_from_run" in attrs
+    names = {"resolution": attrs.get("resolution", ""), "period_ratio": f"{float(attrs['period_ratio']):g}",
+             "start": f"continued from T/T1 {float(attrs['start_from_period_ratio']):g}" if continued else "rest"}
+    return names, period, float(attrs["first_natural_period"]), continued, int(round(float(attrs["simulated_time"]) / period))
+
+
 def measure(path: Path, periods: list[int]) -> dict:
     """One row: the run's WEFD, its maxima's scatter, and the rule's two measures at ``periods``."""
     ds = read_run(path)
     attrs = ds.attrs
-    period = float(attrs["period"])
-    first = float(attrs["first_natural_period"])
+    names, period, first, continued, n = _scene(ds)
     time, eta = ds["time"].values, ds["eta"].values
-    continued = "start_from_run" in attrs
     rule = CONTINUED_RULE if continued else DEFAULT_RULE
     free_only = replace(rule, tolerance=1.0)  # reach the free-mode check whatever the running mean does
-    n = int(round(float(attrs["simulated_time"]) / period))
     maxima = per_period_maxima(eta[PROBE], select_window(time, period, n - 100, min_periods=1).edges)
-    row = {"period_ratio": f"{float(attrs['period_ratio']):g}",
-           "start": f"continued from T/T1 {float(attrs['start_from_period_ratio']):g}" if continued else "rest",
-           "adaptive_stop": attrs.get("adaptive_stop", "off"), "periods_run": n,
+    row = {**names, "adaptive_stop": attrs.get("adaptive_stop", "off"), "periods_run": n,
            "wall_s": f"{float(attrs['wall_time']):.0f}", "eta5_last100": f"{maxima.mean():.4f}",
            "eta5_maxima_std_pct": f"{100 * maxima.std() / maxima.mean():.1f}"}
     changes, free_modes = {}, {}
@@ -59,14 +73,44 @@ def measure(path: Path, periods: list[int]) -> dict:
     return {**row, **changes, **free_modes}
 
 
+def score_noise_rule(path: Path, tolerances: list[float], reference_periods: int) -> list[dict]:
+    """Rows of the noise-aware rule's after-the-fact stop at each tolerance (module docstring)."""
+    ds = read_run(path)
+    names, period, first, continued, n = _scene(ds)
+    time, eta = ds["time"].values, ds["eta"].values
+    edges = select_window(time, period, n - reference_periods, min_periods=1).edges
+    reference = np.array([per_period_maxima(e, edges).mean() for e in eta])
+    base = CONTINUED_RULE if continued else DEFAULT_RULE
+    rows = []
+    for tolerance in tolerances:
+        rule = replace(base, tolerance=tolerance, noise_z=NOISE_Z, max_periods=float(n))
+        d = first_stop(time, eta, period, first, rule, reference_probe=PROBE)
+        error = np.abs(d.mean - reference) / np.abs(reference)
+        kept = np.abs(reference) >= rule.probe_floor * np.abs(reference).max()
+        rows.append({**names, "tolerance": f"{tolerance:g}", "periods_run": n, "stop_periods": d.periods,
+                     "stopped": "yes" if d.stop and "converged" in d.reason else "no (maximum)",
+                     "saving_pct": f"{100 * (1 - d.periods / n):.0f}", "window": d.window,
+                     "stated_error_pct": f"{100 * d.standard_error:.2f}",
+                     "error_eta5_pct": f"{100 * error[PROBE]:.2f}", "error_max_pct": f"{100 * error[kept].max():.2f}",
+                     "reference_periods": reference_periods, "reason": d.reason})
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+", type=Path, metavar="RUN.nc")
     parser.add_argument("--periods", type=number_list(int, 0, 10000), default="24,48,100,200",
                         help="comma-separated whole periods, 1 to 10000 (default 24,48,100,200)")
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
+    parser.add_argument("--tolerances", type=number_list(float, 0.0, 1.0), default="0.005,0.01,0.02",
+                        help="comma-separated tolerances of the noise-aware rule, in (0, 1] (default 0.005,0.01,0.02)")
+    parser.add_argument("--stop-csv", type=Path, help="score the noise-aware rule and write its rows to this CSV file")
+    parser.add_argument("--reference-periods", type=int, default=100,
+                        help="the reference WEFD: mean of the maxima over the run's last this many periods (default 100)")
     parser.add_argument("--command", default="", help="how the run files were made, for the CSV's command column")
     args = parser.parse_args(argv)
+    if args.reference_periods < 1:
+        parser.error(f"--reference-periods {args.reference_periods}: must be >= 1")
     periods = args.periods
     missing = [str(p) for p in args.runs if not p.is_file()]
     if missing:
@@ -76,12 +120,18 @@ def main(argv: list[str] | None = None) -> int:
     rows = [measure(path, periods) for path in args.runs]
     for row in rows:
         print(" ".join(f"{k}={v}" for k, v in row.items()))
-    if args.csv:
-        command = "python studies/stop_noise.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
-        for row in rows:
-            row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
-        write_rows(args.csv, rows)
-        print(f"wrote {args.csv}")
+    stops = []
+    if args.stop_csv:
+        stops = [row for path in args.runs for row in score_noise_rule(path, args.tolerances, args.reference_periods)]
+        for row in stops:
+            print(" ".join(f"{k}={v}" for k, v in row.items()))
+    command = "python studies/stop_noise.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
+    for table, out in ((rows, args.csv), (stops, args.stop_csv)):
+        if out:
+            for row in table:
+                row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
+            write_rows(out, table)
+            print(f"wrote {out}")
     return 0
 
 
