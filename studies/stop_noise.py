@@ -66,6 +66,9 @@ def measure(path: Path, periods: list[int]) -> dict:
            "eta5_maxima_std_pct": f"{100 * maxima.std() / maxima.mean():.1f}"}
     changes, free_modes = {}, {}
     for p in periods:
+        if p > n:  # past the run's end: nothing to measure
+            changes[f"mean_change_p{p}_pct"] = free_modes[f"free_mode_p{p}"] = ""
+            continue
         cut = time <= p * period + 1e-9 * period
         changes[f"mean_change_p{p}_pct"] = f"{100 * stop_decision(time[cut], eta[:, cut], period, first, rule).change:.2f}"
         free = stop_decision(time[cut], eta[:, cut], period, first, free_only).free_mode_ratio
