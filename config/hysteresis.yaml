@@ -2,9 +2,10 @@
 # A/L = 0.01 and 0.03 across T/T1 = 0.90 ... 1.20, swept up and down with the modal model, each
 # point started from its neighbour's final state (campaign run --start-from) and stopped as soon
 # as its maxima are steady; the same grid from rest beside it (about a second per modal run); and
-# the sweeps with SPH at a coarse N = 10 in steps of 0.02, about 11 core-hours (every continued
-# SPH point runs to the 300-period cap: the stop rule's thresholds sit below SPH's noise floor,
-# docs/fidelity.md; drop the region for the modal study alone).
+# the sweeps with SPH at a coarse N = 10 in steps of 0.02, about 4.5 core-hours (a continued SPH
+# point stops once its maxima are steady against its own particle noise, after about 140 periods
+# at the default tolerance: docs/fidelity.md, "A continued SPH sweep and the adaptive stop"; drop
+# the region for the modal study alone).
 #
 #   campaign sweep --configfile config/hysteresis.yaml --cores 2   # the chains run two side by side
 name: hysteresis
