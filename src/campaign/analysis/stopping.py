@@ -21,13 +21,14 @@ A run may stop once (all three hold, checked at whole forcing periods):
 
 A rule with ``noise_z > 0`` (the SPH rule: ``campaign run --adaptive-stop`` sets ``NOISE_Z`` for
 SPH) judges 2 and 3 against the run's own noise, since an SPH probe's per-period maxima scatter by
-a few per cent from particle noise (docs/fidelity.md, "A noise-aware stop for SPH"), far above a
-noise-free tolerance:
+a few per cent from particle noise (docs/fidelity.md, "The adaptive stop" and "A continued SPH
+sweep and the adaptive stop"), far above a noise-free tolerance:
 
 2'. the window grows to the ``w`` periods whose mean has a standard error of at most ``tolerance``
    (relative): ``w = max(window_periods, (s / tolerance)^2)``, with ``s`` the relative scatter of
-   one period's maximum about a straight line through the last ``max(2 w, SCATTER_PERIODS)`` maxima, inflated by
-   ``(1 + r1) / (1 - r1)`` for their lag-1 autocorrelation ``r1`` (clipped to [0, 0.9]) so that
+   one period's maximum about a straight line through the last ``max(2 w, SCATTER_PERIODS)``
+   maxima, inflated by ``(1 + r1) / (1 - r1)`` for their lag-1 autocorrelation ``r1`` (clipped to
+   [0, 0.9]) so that
    ``s / sqrt(w)`` stays a standard error when neighbouring maxima are correlated; and the means of
    the last two ``w``-period windows differ by at most ``max(tolerance, noise_z s sqrt(2 / w))``
    (no drift that the noise does not explain). The WEFD window of the stopped run is the last ``w``;
@@ -180,11 +181,9 @@ def _relative_scatter(maxima: np.ndarray) -> np.ndarray:
 
 
 def _steady_mean(maxima, n, rule):
-    """Criterion 2 (or 2'): (steady, reason if not, mean, change, window, standard error)."""
+    """Criterion 2 (or 2') after ``n >= window_periods`` periods: (steady, reason if not, mean,
+    change, window, standard error)."""
     w = rule.window_periods
-    nan = np.full(maxima.shape[0], np.nan)
-    if n < w:
-        return False, f"only {n} periods (< window {w})", nan, math.nan, w, math.nan
     if rule.noise_z == 0:
         means = _trailing_means(maxima[:, :n], w)
         now = means[:, -1]
@@ -231,9 +230,11 @@ def _free_mode_ratio(time, eta_ref, period, first_natural_period, n, spectral_pe
 
 def _decide(maxima, n, time, eta_ref, period, first_natural_period, rule) -> StopDecision:
     """Decision after ``n`` periods, from the per-period maxima of the first ``n`` periods."""
+    w = rule.window_periods
+    if n < w:
+        nan = np.full(maxima.shape[0], np.nan)
+        return StopDecision(False, f"only {n} periods (< window {w})", n, nan, math.nan, math.nan, w, math.nan)
     steady, why, now, change, w, error = _steady_mean(maxima, n, rule)
-    if n < rule.window_periods:
-        return StopDecision(False, why, n, now, change, math.nan, w, error)
     if n >= rule.max_periods:
         return StopDecision(True, f"maximum duration {rule.max_periods:g} periods", n, now, change, math.nan, w,
                             error)
