@@ -30,7 +30,6 @@ import sys
 import tempfile
 import time
 from dataclasses import replace
-from datetime import date
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +43,7 @@ from campaign.io import read_run
 from campaign.runner import continue_from, run_scene
 from campaign.theory.coefficients import modal_coefficients
 from campaign.theory.duffing import fold_period_ratios
-from provenance import MACHINE, REPO, git_commit, number_list, write_rows
+from provenance import REPO, git_commit, number_list, stamp, write_rows
 
 RATIOS = [round(0.90 + 0.01 * k, 2) for k in range(31)]
 MAX_PERIODS = 300.0
@@ -157,10 +156,8 @@ def main(argv: list[str] | None = None) -> int:
                     "wall_s": f"{sum(r['wall'] for r in rows):.1f}",
                     "error_median_pct": f"{np.median([r['error_pct'] for r in rows]):.3f}",
                     "error_max_pct": f"{max(r['error_pct'] for r in rows):.3f}",
-                    "commit": commit, "date": date.today().isoformat(), "machine": MACHINE,
-                    "command": command,
                 })
-    write_rows(args.out, out_rows)
+    write_rows(args.out, stamp(out_rows, command, commit))
     print(f"wrote {args.out}")
     return 0
 

@@ -1,8 +1,9 @@
 """Where a study table's rows came from, and writing the table: shared by the scripts in studies/.
 
 Every row of a docs/studies/*.csv table carries the commit, date, machine and command that produced
-it (studies/README.md); ``git_commit`` gives the first, ``write_rows`` writes a whole table
-without leaving a partial file behind (campaign.io.atomic).
+it (studies/README.md); ``git_commit`` gives the first, ``stamp`` appends all four to a table's
+rows, ``write_rows`` writes a whole table without leaving a partial file behind
+(campaign.io.atomic).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import argparse
 import csv
 import subprocess
+from datetime import date
 from pathlib import Path
 
 from campaign.io.atomic import write_atomic
@@ -23,6 +25,13 @@ def git_commit() -> str:
     """Short hash of the repository's HEAD, or "unknown" outside a git clone."""
     out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True)
     return out.stdout.strip() or "unknown"
+
+
+def stamp(rows: list[dict], command: str, commit: str) -> list[dict]:
+    """``rows`` with the provenance columns appended: ``commit``, today's ``date``, ``MACHINE`` and
+    ``command``."""
+    today = date.today().isoformat()
+    return [{**row, "commit": commit, "date": today, "machine": MACHINE, "command": command} for row in rows]
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:

@@ -28,16 +28,15 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import replace
-from datetime import date
 from pathlib import Path
 
-from campaign.analysis.maxima import per_period_maxima
 import numpy as np
 
+from campaign.analysis.maxima import per_period_maxima
 from campaign.analysis.stopping import CONTINUED_RULE, DEFAULT_RULE, NOISE_Z, first_stop, stop_decision
 from campaign.analysis.window import select_window
 from campaign.io import read_run
-from provenance import MACHINE, git_commit, number_list, write_rows
+from provenance import git_commit, number_list, stamp, write_rows
 
 PROBE = 1  # eta5
 
@@ -52,9 +51,9 @@ def _scene(ds) -> tuple[dict, float, float, bool, int]:
     return names, period, float(attrs["first_natural_period"]), continued, int(round(float(attrs["simulated_time"]) / period))
 
 
-def measure(path: Path, periods: list[int]) -> dict:
-    """One row: the run's WEFD, its maxima's scatter, and the rule's two measures at ``periods``."""
-    ds = read_run(path)
+def measure(ds, periods: list[int]) -> dict:
+    """One row of a run file's dataset: its WEFD, its maxima's scatter, and the rule's two measures
+    at ``periods``."""
     attrs = ds.attrs
     names, period, first, continued, n = _scene(ds)
     time, eta = ds["time"].values, ds["eta"].values
@@ -76,9 +75,9 @@ def measure(path: Path, periods: list[int]) -> dict:
     return {**row, **changes, **free_modes}
 
 
-def score_noise_rule(path: Path, tolerances: list[float], reference_periods: int) -> list[dict]:
-    """Rows of the noise-aware rule's after-the-fact stop at each tolerance (module docstring)."""
-    ds = read_run(path)
+def score_noise_rule(ds, tolerances: list[float], reference_periods: int) -> list[dict]:
+    """Rows of the noise-aware rule's after-the-fact stop on a run file's dataset at each tolerance
+    (module docstring)."""
     names, period, first, continued, n = _scene(ds)
     time, eta = ds["time"].values, ds["eta"].values
     edges = select_window(time, period, n - reference_periods, min_periods=1).edges
@@ -120,20 +119,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stop_noise.py: error: no such run file: {', '.join(missing)}", file=sys.stderr)
         return 2
     commit = git_commit()
-    rows = [measure(path, periods) for path in args.runs]
-    for row in rows:
+    runs = [read_run(path) for path in args.runs]
+    rows = [measure(ds, periods) for ds in runs]
+    stops = [row for ds in runs for row in score_noise_rule(ds, args.tolerances, args.reference_periods)] \
+        if args.stop_csv else []
+    for row in rows + stops:
         print(" ".join(f"{k}={v}" for k, v in row.items()))
-    stops = []
-    if args.stop_csv:
-        stops = [row for path in args.runs for row in score_noise_rule(path, args.tolerances, args.reference_periods)]
-        for row in stops:
-            print(" ".join(f"{k}={v}" for k, v in row.items()))
     command = "python studies/stop_noise.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
     for table, out in ((rows, args.csv), (stops, args.stop_csv)):
         if out:
-            for row in table:
-                row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
-            write_rows(out, table)
+            write_rows(out, stamp(table, command, commit))
             print(f"wrote {out}")
     return 0
 

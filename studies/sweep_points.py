@@ -18,14 +18,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from datetime import date
 from pathlib import Path
 
 from campaign.analysis.maxima import per_period_maxima
 from campaign.analysis.stopping import StoppingRule, stop_decision
 from campaign.analysis.window import select_window
 from campaign.io import read_run
-from provenance import MACHINE, git_commit, write_rows
+from provenance import git_commit, stamp, write_rows
 
 PROBE = 1  # eta5
 
@@ -35,16 +34,15 @@ def point(path: Path) -> dict:
     ds = read_run(path)
     attrs = ds.attrs
     period = float(attrs["period"])
+    time, eta = ds["time"].values, ds["eta"].values
     periods = int(attrs.get("adaptive_stop_periods", round(float(attrs["simulated_time"]) / period)))
     start = float(attrs.get("adaptive_stop_window_start", periods - 100))
-    maxima = per_period_maxima(ds["eta"].values[PROBE], select_window(ds["time"].values, period, start,
-                                                                       min_periods=1).edges)
+    maxima = per_period_maxima(eta[PROBE], select_window(time, period, start, min_periods=1).edges)
     continued = "start_from_run" in attrs
     error = tolerance = ""
     if "adaptive_stop_rule" in attrs:
         rule = StoppingRule(**json.loads(str(attrs["adaptive_stop_rule"])))
         tolerance = f"{rule.tolerance:g}"
-        time, eta = ds["time"].values, ds["eta"].values
         cut = time <= periods * period + 1e-9 * period
         decision = stop_decision(time[cut], eta[:, cut], period, float(attrs["first_natural_period"]), rule)
         error = f"{100 * decision.standard_error:.2f}"
@@ -77,10 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         print(" ".join(f"{k}={v}" for k, v in row.items()))
     if args.csv:
         command = "python studies/sweep_points.py RUN.nc ..." + (f" (RUN.nc: {args.command})" if args.command else "")
-        commit = git_commit()
-        for row in rows:
-            row.update(commit=commit, date=date.today().isoformat(), machine=MACHINE, command=command)
-        write_rows(args.csv, rows)
+        write_rows(args.csv, stamp(rows, command, git_commit()))
         print(f"wrote {args.csv}")
     return 0
 
